@@ -27,6 +27,7 @@ import numpy as np
 
 from rlcli.api import build_model, load
 from rlcli.solvers import modified_policy_iteration as mpi
+from rlcli.solvers.base import Task
 from rlcli.solvers.kernels import Bellman
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -85,13 +86,13 @@ def solve_row(n: int, gamma: float, tol: float, repeats: int) -> dict:
     model = random_model(n, gamma)
     config = mpi.Config(algorithm="modified_policy_iteration", tolerance=tol)
     rng = np.random.default_rng(0)
-    ours = mpi.solve(model, config, rng)
+    ours = mpi.solve(model, config, Task(rng))
     ddp = quantecon_ddp(model)
     theirs = ddp.solve(method="modified_policy_iteration", epsilon=tol, k=20)
     return {
         "states": n,
         "gamma": gamma,
-        "rlcli_s": median_time(lambda: mpi.solve(model, config, rng), repeats),
+        "rlcli_s": median_time(lambda: mpi.solve(model, config, Task(rng)), repeats),
         "quantecon_s": median_time(
             lambda: ddp.solve(method="modified_policy_iteration", epsilon=tol, k=20), repeats
         ),

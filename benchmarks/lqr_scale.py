@@ -35,6 +35,7 @@ import rlcli  # noqa: E402
 from rlcli.api import build_model, load  # noqa: E402
 from rlcli.solvers import lq_kernels as lq  # noqa: E402
 from rlcli.solvers import riccati  # noqa: E402
+from rlcli.solvers.base import Task  # noqa: E402
 
 
 def median_times(fns: dict[str, Callable[[], Any]], repeats: int) -> dict[str, float]:
@@ -97,14 +98,14 @@ def main() -> None:
     t = median_times(
         {
             "scipy": lambda: solve_discrete_are(model.A, model.B, model.Q, model.R),
-            "solver": lambda: riccati.solve(model, config, rng),
+            "solver": lambda: riccati.solve(model, config, Task(rng)),
             "e2e": lambda: rlcli.solve(spec),
         },
         args.repeats,
     )
     scipy_s, solver_s, e2e_s = t["scipy"], t["solver"], t["e2e"]
     P_scipy = solve_discrete_are(model.A, model.B, model.Q, model.R)
-    P = riccati.solve(model, config, rng).values
+    P = riccati.solve(model, config, Task(rng)).values
     agree = float(np.abs(P - P_scipy).max() / np.abs(P_scipy).max())
 
     N = 10_000
@@ -113,7 +114,7 @@ def main() -> None:
     t = median_times(
         {
             "recursion": lambda: lq.riccati_recursion(fmodel),
-            "solver": lambda: riccati.solve(fmodel, config, rng),
+            "solver": lambda: riccati.solve(fmodel, config, Task(rng)),
             "e2e": lambda: rlcli.solve(fspec),
         },
         args.repeats,

@@ -85,7 +85,7 @@ def without_numba(steps: int) -> float:
 def numpy_vectorized(steps: int, seeds: int) -> None:
     """Q-learning for ``seeds`` learners at once, one array operation per step for all of them."""
     from rlcli.api import build_model, load
-    from rlcli.simulation import Sampler, sample_initial
+    from rlcli.sampler import Sampler, sample_initial
 
     model = build_model(load(rlcli_spec(steps, seeds)))
     sampler = Sampler(model)

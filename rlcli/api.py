@@ -8,25 +8,30 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from pydantic import ValidationError
 
-from .errors import Issue, SolverError, SpecError
-from .loader import Source, apply_overrides, did_you_mean, load_spec_file
-from .models import FiniteMDP, LQModel
-from .problems import build
+from .errors import Issue, SolverError, SpecError, did_you_mean
+from .loader import Source, apply_overrides, load_spec_file
+from .models import FiniteMDP, LQModel, Model
+from .problems import PROBLEMS
 from .problems import policy as policies
 from .result import Result
-from .solvers.kernels import Progress, avoiding_states, ensure_well_posed, initial_values
-from .solvers.registry import SOLVERS
-from .spec import PROBLEMS, RunSpec, with_default_solver
+from .sampler import EPISODES, MAX_STEPS
+from .solvers.base import Progress, StopSignal, Task
+from .solvers.checks import ensure_well_posed, initial_values
+from .solvers.kernels import avoiding_states
+from .solvers.registry import SOLVERS, default_algorithm
+from .spec import RunSpec
 from .validation import issues_from
 
 if TYPE_CHECKING:
+    from pydantic import BaseModel
+
     from .simulate import Simulation
 
 
@@ -74,13 +79,48 @@ def validate_spec(data: dict[str, Any], source: Source) -> RunSpec:
         issues += issues_from(exc, data, RunSpec)
     if data.get("problem", ...) is None:  # `problem:` with nothing after it
         issues.append(Issue(("problem",), "must be a mapping with a 'kind' key, not empty"))
-    problem = _section(data, "problem", "kind", lambda kind: PROBLEMS[kind], list(PROBLEMS), issues)
+    problem = _section(
+        data, "problem", "kind", lambda kind: PROBLEMS[kind].spec, list(PROBLEMS), issues
+    )
     solver = _section(
         data, "solver", "algorithm", lambda name: SOLVERS[name].config, list(SOLVERS), issues
     )
     if issues or run is None:
         raise source.error(issues)
     return run.model_copy(update={"problem": problem, "solver": solver})
+
+
+def with_default_solver(data: dict[str, Any]) -> dict[str, Any]:
+    """A missing ``solver`` or one without ``algorithm`` means the kind's default algorithm."""
+    solver = data.get("solver")
+    if solver is None:
+        solver = {}
+    if isinstance(solver, dict) and "algorithm" not in solver:
+        problem = data.get("problem") if isinstance(data.get("problem"), dict) else {}
+        kind = problem.get("kind")
+        family = PROBLEMS[kind].family if isinstance(kind, str) and kind in PROBLEMS else None
+        algorithm = default_algorithm(
+            family, problem.get("horizon", "infinite"), problem.get("discount")
+        )
+        data = {**data, "solver": {"algorithm": algorithm, **solver}}
+    return data
+
+
+def schema_model() -> type[BaseModel]:
+    """RunSpec with the full discriminated unions, for ``rlcli schema`` (imports every kind and
+    every solver)."""
+    from typing import Annotated, Union
+
+    from pydantic import Field, create_model
+
+    kinds = tuple(kind.spec for kind in PROBLEMS.values())
+    configs = tuple(entry.config for entry in SOLVERS.values())
+    return create_model(
+        "RunSpec",
+        __base__=RunSpec,
+        problem=(Annotated[Union[kinds], Field(discriminator="kind")], ...),  # noqa: UP007
+        solver=(Annotated[Union[configs], Field(discriminator="algorithm")] | None, None),  # noqa: UP007
+    )
 
 
 def _section(
@@ -136,8 +176,9 @@ def _check_solver_fits(run: RunSpec, source: Source) -> None:
     entry = SOLVERS[run.solver.algorithm]
     horizon = "infinite" if run.problem.horizon == "infinite" else "finite"
     issues = []
-    if run.problem.kind not in entry.kinds:
-        fits = [e.name for e in SOLVERS.values() if run.problem.kind in e.kinds]
+    family = PROBLEMS[run.problem.kind].family
+    if family not in entry.families:
+        fits = [e.name for e in SOLVERS.values() if family in e.families]
         issues.append(
             Issue(
                 ("solver", "algorithm"),
@@ -149,7 +190,7 @@ def _check_solver_fits(run: RunSpec, source: Source) -> None:
         fits = [
             e.name
             for e in SOLVERS.values()
-            if horizon in e.horizons and run.problem.kind in e.kinds
+            if horizon in e.horizons and family in e.families
         ]
         issues.append(
             Issue(
@@ -171,49 +212,106 @@ def _check_solver_fits(run: RunSpec, source: Source) -> None:
 
 @dataclass(frozen=True)
 class Prepared:
-    """A validated spec, its model, and the spec's policy as π(u | x) — or, for an LQ model, as
-    the gains K of u = −Kx — if it has one."""
+    """A validated spec, its model, and the policy the command needs, if any: π(u | x) of shape
+    (|X|, |U|) on a finite MDP, or the gains K of u = −Kx on an LQ model. ``policy_source``
+    says where it came from (``file:PATH``, ``spec:KIND`` or ``uniform``)."""
 
     loaded: Loaded
-    model: FiniteMDP | LQModel
+    model: Model
     policy: np.ndarray | None
+    policy_source: str | None = None
 
 
-def build_model(loaded: Loaded) -> FiniteMDP | LQModel:
+def build_model(loaded: Loaded) -> Model:
     """The model of a validated spec; semantic errors come back located in the source."""
     return prepare(loaded).model
 
 
-def prepare(loaded: Loaded) -> Prepared:
+def prepare(loaded: Loaded, *, simulating: bool = False,
+            policy_file: str | Path | None = None) -> Prepared:
     """Build the model and check all that needs it — the policy, initial values, and that a
-    γ = 1 infinite-horizon problem is well posed — so ``validate`` finds what ``solve`` would."""
+    γ = 1 infinite-horizon problem is well posed — so ``validate`` finds what ``solve`` would.
+
+    With ``simulating``, the policy is the one ``rlcli simulate`` rolls out: ``policy_file``
+    (a result JSON), else the spec's ``policy:``, else the uniform one; and it must terminate
+    when γ = 1. Errors about the policy file are reported as ``--policy FILE: message``.
+    """
     spec = loaded.spec
     try:
-        model = build(spec.problem, spec.seed)
+        model = PROBLEMS[spec.problem.kind].build(spec.problem, spec.seed)
         if isinstance(model, LQModel):  # no states to name and nothing finite-MDP to check
+            if simulating:
+                raise SpecError([Issue(("problem", "kind"), (
+                    "simulate rolls out finite MDPs; for an lqr problem, `rlcli solve` reports "
+                    "the expected cost and the trajectory of the forward pass"))])
             from .problems import lqr
 
             return Prepared(loaded, model, lqr.prepare(spec, model))
-        policy = None
-        if spec.policy is not None and spec.policy.kind == "linear":
-            from .problems import lqr
-
-            lqr.refuse_linear_policy(spec.policy)
-        if spec.policy is not None:
-            policy = policies.probabilities(spec.policy, model, loaded.directory)
-        if hasattr(spec.solver, "initial_values"):
-            initial_values(model, spec.solver.initial_values)
-        entry = SOLVERS[spec.solver.algorithm]
-        ensure_well_posed(model, policy if entry.needs_policy else None, entry.negative_models)
-        if (hasattr(spec.solver, "initial_values") and entry.negative_models
-                and model.discount == 1.0 and model.horizon is None and avoiding_states(model).any()
-                and initial_values(model, spec.solver.initial_values).any()):
-            raise SpecError([Issue(("solver", "initial_values"),
-                "with discount 1 on this problem value iteration starts from V = 0 (its "
-                "certificate needs that upper bound); remove initial_values")])
+        assert isinstance(model, FiniteMDP)
+        if simulating:
+            return _simulated(loaded, model, policy_file)
+        return _checked(loaded, model)
     except SpecError as exc:
-        raise loaded.source.error(exc.issues) from None
-    return Prepared(loaded, model, policy)
+        if exc.issues and all(i.path == ("--policy",) for i in exc.issues):
+            raise  # already in the words of the command line
+        source = loaded.source
+        if policy_file is not None:  # errors about "the policy" point at the option
+            source = replace(
+                source, overrides={**source.overrides, ("policy",): f"--policy {policy_file}"}
+            )
+        raise source.error(exc.issues) from None
+
+
+def _spec_policy(loaded: Loaded, model: FiniteMDP) -> np.ndarray | None:
+    policy = loaded.spec.policy
+    if policy is None:
+        return None
+    if policy.kind == "linear":
+        from .problems import lqr
+
+        lqr.refuse_linear_policy(policy)
+    return policies.probabilities(policy, model, loaded.directory)
+
+
+def _checked(loaded: Loaded, model: FiniteMDP) -> Prepared:
+    """What a solver needs of a finite MDP: its policy, initial values, a well-posed problem."""
+    spec = loaded.spec
+    policy = _spec_policy(loaded, model)
+    entry = SOLVERS[spec.solver.algorithm]
+    settings = spec.solver
+    if hasattr(settings, "initial_values"):
+        initial_values(model, settings.initial_values)
+    ensure_well_posed(model, policy if entry.needs_policy else None, entry.negative_models)
+    if (hasattr(settings, "initial_values") and entry.negative_models
+            and model.discount == 1.0 and model.horizon is None and avoiding_states(model).any()
+            and initial_values(model, settings.initial_values).any()):
+        raise SpecError([Issue(("solver", "initial_values"),
+            "with discount 1 on this problem value iteration starts from V = 0 (its "
+            "certificate needs that upper bound); remove initial_values")])
+    return Prepared(loaded, model, policy, None if policy is None else f"spec:{spec.policy.kind}")
+
+
+def _simulated(loaded: Loaded, model: FiniteMDP, policy_file: str | Path | None) -> Prepared:
+    """The policy ``rlcli simulate`` rolls out, checked to terminate when γ = 1."""
+    if policy_file is not None:
+        from .spec import ResultPolicy
+
+        try:
+            pi = policies.probabilities(
+                ResultPolicy(kind="result", path=str(policy_file)), model, None
+            )
+        except SpecError as exc:  # about the file given on the command line, not the spec
+            messages = list(dict.fromkeys(i.message for i in exc.issues))
+            raise SpecError([Issue(("--policy",), m) for m in messages],
+                            lines=[f"--policy {policy_file}: {m}" for m in messages]) from None
+        source = f"file:{policy_file}"
+    else:
+        spec_pi = _spec_policy(loaded, model)
+        pi = policies.uniform(model) if spec_pi is None else spec_pi
+        source = "uniform" if spec_pi is None else f"spec:{loaded.spec.policy.kind}"
+    # γ = 1: the returns are finite only if π terminates — the check policy evaluation uses.
+    ensure_well_posed(model, pi, negative_ok=False)
+    return Prepared(loaded, model, pi, source)
 
 
 def solve(
@@ -223,6 +321,8 @@ def solve(
     solver: str | None = None,
     seed: int | None = None,
     progress: Progress = None,
+    stop: StopSignal | None = None,
+    time_limit: float | None = None,
 ) -> Result:
     """Solve a spec end to end and return its ``Result``.
 
@@ -231,6 +331,9 @@ def solve(
         overrides: ``KEY=VALUE`` strings as for ``--set`` (the value is YAML).
         solver: replace ``solver.algorithm``. seed: replace the spec's seed.
         progress: called as ``progress(iteration, error_bound)`` while solving.
+        stop: a ``StopSignal`` whose ``interrupted`` flag the caller may set (e.g. on SIGINT);
+            iterative solvers and learners then return what they have. time_limit: seconds,
+            replacing ``solver.time_limit``; ignored by solvers that do not iterate.
 
     Raises:
         SpecError: invalid input (exit code 2). ModelError, SolverError: exit code 1.
@@ -242,13 +345,16 @@ def solve(
     )
     start = time.perf_counter()
     prepared = prepare(loaded)
-    entry = SOLVERS[loaded.spec.solver.algorithm]
-    rng = np.random.default_rng(loaded.spec.seed)
-    policy_key = "gains" if isinstance(prepared.model, LQModel) else "probabilities"
-    extra = {policy_key: prepared.policy} if entry.needs_policy else {}
+    settings = loaded.spec.solver
+    entry = SOLVERS[settings.algorithm]
+    limit = time_limit if time_limit is not None else getattr(settings, "time_limit", None)
+    stop = stop or StopSignal()
+    stop.start(limit)
+    task = Task(np.random.default_rng(loaded.spec.seed), progress,
+                prepared.policy if entry.needs_policy else None, stop)
     try:
         with np.errstate(over="ignore", invalid="ignore"):  # overflow is caught just below
-            solution = entry.solve(prepared.model, loaded.spec.solver, rng, progress, **extra)
+            solution = entry.solve(prepared.model, settings, task)
     except SpecError as exc:
         raise loaded.source.error(exc.issues) from None
     except np.linalg.LinAlgError as exc:
@@ -279,8 +385,8 @@ def simulate(
     spec: str | Path | dict[str, Any] | Loaded,
     *,
     policy: str | Path | None = None,
-    episodes: int = 1000,
-    max_steps: int = 1000,
+    episodes: int = EPISODES,
+    max_steps: int = MAX_STEPS,
     seed: int | None = None,
     overrides: list[str] | None = None,
     record_episode: bool = False,
@@ -300,12 +406,18 @@ def simulate(
     Raises:
         SpecError: invalid input, including a bad policy file (exit code 2).
     """
+    from .simulate import check_counts
     from .simulate import simulate as run
 
+    check_counts(episodes, max_steps)
     loaded = spec if isinstance(spec, Loaded) else load(spec, overrides=overrides, seed=seed)
+    prepared = prepare(loaded, simulating=True, policy_file=policy)
+    assert isinstance(prepared.model, FiniteMDP) and prepared.policy is not None
     return run(
-        loaded,
-        policy_file=policy,
+        loaded.spec,
+        prepared.model,
+        prepared.policy,
+        prepared.policy_source or "uniform",
         episodes=episodes,
         max_steps=max_steps,
         record_episode=record_episode,

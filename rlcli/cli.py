@@ -260,8 +260,8 @@ def schema(
     with _guard():
         import json
 
+        from .api import schema_model
         from .result import atomic_write
-        from .spec import schema_model
 
         doc = {
             "$schema": "https://json-schema.org/draft/2020-12/schema",

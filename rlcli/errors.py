@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import difflib
 from dataclasses import dataclass
+from typing import Any
 
 Path = tuple[str | int, ...]
 
@@ -57,3 +59,9 @@ def dotted(path: Path) -> str:
 def format_issue(issue: Issue, location: str = "") -> str:
     parts = [p for p in (location, dotted(issue.path)) if p]
     return ": ".join([*parts, issue.message])
+
+
+def did_you_mean(name: str, choices: Any) -> str:
+    """`` did you mean 'x'?`` when a close name exists, else an empty string."""
+    close = difflib.get_close_matches(str(name), [str(c) for c in choices], n=1, cutoff=0.6)
+    return f"; did you mean '{close[0]}'?" if close else ""

@@ -4,8 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from .errors import SpecError
-from .loader import did_you_mean
+from .errors import SpecError, did_you_mean
 
 
 def examples_dir() -> Path:

@@ -7,7 +7,6 @@ from, refuse duplicate keys, and stop alias expansion before it blows up memory.
 
 from __future__ import annotations
 
-import difflib
 import re
 from dataclasses import dataclass, field
 from pathlib import Path as FilePath
@@ -50,12 +49,6 @@ class Source:
         """A ``SpecError`` whose lines carry this source's locations."""
         lines = [format_issue(i, self.locate(i.path, key=i.key)) for i in issues]
         return SpecError(issues, lines=lines)
-
-
-def did_you_mean(name: str, choices: Any) -> str:
-    """`` did you mean 'x'?`` when a close name exists, else an empty string."""
-    close = difflib.get_close_matches(str(name), [str(c) for c in choices], n=1, cutoff=0.6)
-    return f"; did you mean '{close[0]}'?" if close else ""
 
 
 class _Builder:

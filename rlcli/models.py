@@ -14,7 +14,7 @@ import itertools
 import sys
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any, overload
+from typing import Any, ClassVar, overload
 
 import numpy as np
 
@@ -71,10 +71,6 @@ class CSR:
     @property
     def nnz(self) -> int:
         return int(self.indptr[-1])
-
-    @property
-    def nbytes(self) -> int:
-        return self.indptr.nbytes + self.indices.nbytes + self.data.nbytes
 
     def use_scipy(self) -> bool:
         return self.nnz > SCIPY_NNZ or "scipy.sparse" in sys.modules
@@ -232,8 +228,27 @@ class Outcomes:
         )
 
 
+class Model:
+    """What every model says of itself; results, rendering and the solver registry read these.
+
+    ``family`` names the kind of mathematics a model is: ``"finite"`` (a finite MDP: states,
+    actions, sparse transitions) or ``"lq"`` (linear dynamics, quadratic cost). Each problem
+    kind builds a model of one family, and each solver declares the families it solves.
+    """
+
+    family: ClassVar[str]
+    kind: str
+    discount: float
+    horizon: int | None
+
+    @property
+    def size(self) -> str:
+        """The model's size in words, for summaries."""
+        raise NotImplementedError
+
+
 @dataclass(frozen=True, eq=False)
-class FiniteMDP:
+class FiniteMDP(Model):
     """A finite MDP (X, U, p, r, γ, N) with names, ready for the solvers.
 
     Attributes:
@@ -264,6 +279,7 @@ class FiniteMDP:
     kind: str
     grid: tuple[str, ...] | None = None
     outcomes: Outcomes | None = None
+    family: ClassVar[str] = "finite"
 
     @property
     def n_states(self) -> int:
@@ -284,7 +300,7 @@ class FiniteMDP:
 
 
 @dataclass(frozen=True, eq=False)
-class LQModel:
+class LQModel(Model):
     """A linear-quadratic problem (reference (3.89)–(3.92); Bertsekas 2017 Vol. I §4.1).
 
     x_{k+1} = A_k x_k + B_k u_k + w_k with E w_k = 0, E w_k w_kᵀ = W; stage cost
@@ -307,6 +323,7 @@ class LQModel:
     discount: float
     horizon: int | None
     kind: str = "lqr"
+    family: ClassVar[str] = "lq"
 
     @property
     def n_states(self) -> int:

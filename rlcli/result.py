@@ -18,8 +18,8 @@ import numpy as np
 
 from . import __version__
 from .errors import RlcliError
-from .models import FiniteMDP, LQModel, NumberedNames
-from .solvers.solution import Solution
+from .models import FiniteMDP, LQModel, Model, NumberedNames
+from .solvers.base import Solution
 from .spec import RunSpec
 
 
@@ -38,7 +38,7 @@ class Result:
     """What ``rlcli.solve`` returns."""
 
     spec: RunSpec
-    model: FiniteMDP | LQModel
+    model: Model
     solution: Solution
     wall_time_s: float
 
@@ -48,12 +48,27 @@ class Result:
 
     @property
     def exit_code(self) -> int:
-        """0 when the solver met its criterion, 3 when it stopped at ``max_iterations``."""
+        """0 when the solver met its criterion; 130 when interrupted; 3 when it stopped at
+        ``max_iterations`` or its time limit."""
+        if self.solution.interrupted:
+            return 130
         return 0 if self.solution.converged else 3
+
+    @property
+    def finite(self) -> FiniteMDP:
+        """The model of a finite-MDP result (``model.family == "finite"``)."""
+        assert isinstance(self.model, FiniteMDP)
+        return self.model
+
+    @property
+    def lq(self) -> LQModel:
+        """The model of a linear-quadratic result (``model.family == "lq"``)."""
+        assert isinstance(self.model, LQModel)
+        return self.model
 
     def policy_names(self) -> Any:
         def names(row: np.ndarray) -> list[str | None]:
-            return [None if u < 0 else self.model.actions[int(u)] for u in row]
+            return [None if u < 0 else self.finite.actions[int(u)] for u in row]
 
         p = self.solution.policy
         return names(p) if p.ndim == 1 else [names(row) for row in p]
@@ -77,9 +92,11 @@ class Result:
         }
 
     def to_dict(self) -> dict[str, Any]:
-        s, m = self.solution, self.model
-        if isinstance(m, LQModel):
-            return self._lq_dict()
+        """The JSON result (contract §4), laid out for the model's family."""
+        return self._lq_dict() if self.model.family == "lq" else self._finite_dict()
+
+    def _finite_dict(self) -> dict[str, Any]:
+        s, m = self.solution, self.finite
         out: dict[str, Any] = {
             **self._header(),
             "states": list(m.states),
@@ -105,6 +122,7 @@ class Result:
             if np.isfinite(s.error_bound)
             else None,  # None: no bound yet
             "message": s.message,
+            **({"interrupted": True} if s.interrupted else {}),
             "trace": s.trace,
             **s.extras,
             "wall_time_s": round(self.wall_time_s, 6),
@@ -112,7 +130,7 @@ class Result:
 
     def _lq_dict(self) -> dict[str, Any]:
         """An lqr result (contract §4): the solver's gains, P, eigenvalues, costs, trajectory."""
-        s, m = self.solution, self.model
+        s, m = self.solution, self.lq
         out: dict[str, Any] = {
             **self._header(),
             "state_dimension": m.n_states,
@@ -120,6 +138,8 @@ class Result:
         }
         out.update(s.extras)
         out.update(converged=s.converged, message=s.message)
+        if s.interrupted:
+            out["interrupted"] = True
         out["wall_time_s"] = round(self.wall_time_s, 6)
         return out
 
@@ -129,15 +149,16 @@ class Result:
     def write(self, path: str | Path) -> Path:
         """Write atomically (a temporary file renamed into place): ``.npz`` arrays or JSON."""
         path = Path(path)
-        if path.suffix == ".npz" and isinstance(self.model, LQModel):
+        if path.suffix == ".npz" and self.model.family == "lq":
             data = self._lq_npz()
         elif path.suffix == ".npz":
             buffer = io.BytesIO()
+            m = self.finite
             arrays = {"values": self.solution.values, "policy": self.solution.policy}
-            if not isinstance(self.model.states, NumberedNames):  # numbered names: "0".."n-1"
-                arrays["states"] = np.array(list(self.model.states))
-            if not isinstance(self.model.actions, NumberedNames):
-                arrays["actions"] = np.array(list(self.model.actions))
+            if not isinstance(m.states, NumberedNames):  # numbered names: "0".."n-1"
+                arrays["states"] = np.array(list(m.states))
+            if not isinstance(m.actions, NumberedNames):
+                arrays["actions"] = np.array(list(m.actions))
             q = self.q_table()
             if q is not None:
                 arrays["q_values"] = q

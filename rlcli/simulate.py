@@ -1,10 +1,10 @@
 """Monte Carlo rollouts of a policy, checked against its exact value (``rlcli simulate``).
 
-Many episodes of π(u | x) are run in parallel on the model's own dynamics (``rlcli.simulation``,
+Many episodes of π(u | x) are run in parallel on the model's own dynamics (``rlcli.sampler``,
 with outcome rewards where the spec has them), and their returns are summarized with a 95%
 confidence interval. Where the model is known — always, for a finite MDP — the exact
 V^π(x0) = p(x0)·V^π is reported beside the estimate, V^π from the exact linear solve of
-(I − γP^π)v = r^π (3.65) by the ``policy_evaluation`` solver (Sutton & Barto 2018 §5.1 for the
+(I − γP^π)v = r^π (3.65) in ``rlcli.solvers.evaluation`` (Sutton & Barto 2018 §5.1 for the
 Monte Carlo estimate, §4.1 for the evaluation).
 
 The interval is the normal approximation mean ± z·s/√n with s the sample standard deviation
@@ -23,7 +23,6 @@ change the statistics.
 
 from __future__ import annotations
 
-import json
 import math
 import time
 from dataclasses import dataclass, replace
@@ -34,19 +33,13 @@ import numpy as np
 
 from . import __version__
 from .errors import Issue, SpecError
-from .models import FiniteMDP, LQModel, NumberedNames
-from .problems import build
-from .problems import policy as policies
+from .models import FiniteMDP
 from .result import atomic_write, json_lines
-from .simulation import Episodes, Sampler, rollout, sample_initial, sample_rows
-from .solvers.kernels import ensure_well_posed
+from .sampler import EPISODES, MAX_STEPS, Episodes, Sampler, rollout, sample_initial, sample_rows
+from .solvers.evaluation import policy_values
 
 if TYPE_CHECKING:
-    from .api import Loaded
     from .spec import RunSpec
-
-DEFAULT_EPISODES = 1000
-DEFAULT_MAX_STEPS = 1000
 Z95 = 1.959963984540054  # Φ⁻¹(0.975), the two-sided 95% normal quantile
 
 
@@ -197,39 +190,24 @@ class Simulation:
 
 
 def simulate(
-    loaded: Loaded,
+    spec: RunSpec,
+    model: FiniteMDP,
+    pi: np.ndarray,
+    policy_source: str,
     *,
-    policy_file: str | Path | None = None,
-    episodes: int = DEFAULT_EPISODES,
-    max_steps: int = DEFAULT_MAX_STEPS,
+    episodes: int = EPISODES,
+    max_steps: int = MAX_STEPS,
     record_episode: bool = False,
 ) -> Simulation:
-    """Roll out the policy of ``policy_file``, else the spec's ``policy:``, else the uniform one.
+    """Roll out π(u | x) (shape (|X|, |U|)) on ``model`` and compute its exact V^π(x0).
 
-    Args:
-        loaded: a validated spec (``rlcli.api.load``); its seed drives every draw.
-        policy_file: a result JSON written by ``rlcli solve`` (a stationary policy).
-        episodes: how many episodes (≥ 1). max_steps: the time limit per episode (≥ 1).
-        record_episode: also play one episode, step by step, for ``--render``.
-
-    Raises:
-        SpecError: invalid input — counts below 1, a model that cannot be simulated, a bad
-            policy file, or γ = 1 with a policy that does not terminate (exit code 2).
+    ``rlcli.api.simulate`` is the entry point: it validates the spec and finds the policy (a
+    result file, the spec's ``policy:``, or the uniform one). ``spec.seed`` drives every draw.
     """
     start = time.perf_counter()
-    _check_counts(episodes, max_steps)
-    model, pi, source_name = _model_and_policy(loaded, policy_file)
-    # The evaluation solver, not a copy of it: exact solve (3.65), or the recursion for finite N.
-    from .solvers import policy_evaluation
-
-    config = policy_evaluation.Config.model_validate(
-        {"algorithm": "policy_evaluation", "evaluation": "exact"}
-    )
-    seeds = np.random.SeedSequence(loaded.spec.seed).spawn(3)  # episodes, --render, solver
-    solution = policy_evaluation.solve(
-        model, config, np.random.default_rng(seeds[2]), probabilities=pi
-    )
-    values = solution.values[0] if model.horizon is not None else solution.values
+    seeds = np.random.SeedSequence(spec.seed).spawn(2)  # episodes, --render
+    V = policy_values(model, pi)  # exact solve (3.65), or the recursion for a finite horizon
+    values = V[0] if model.horizon is not None else V
     exact = float(model.initial @ values)
 
     sampler = Sampler(model)
@@ -243,24 +221,12 @@ def simulate(
     episode = None
     if record_episode:
         episode = play_episode(model, pi, max_steps, np.random.default_rng(seeds[1]), sampler)
-    return Simulation(
-        loaded.spec,
-        model,
-        pi,
-        source_name,
-        episodes,
-        max_steps,
-        outcomes,
-        truncated,
-        at_horizon,
-        values,
-        exact,
-        episode,
-        time.perf_counter() - start,
-    )
+    return Simulation(spec, model, pi, policy_source, episodes, max_steps, outcomes, truncated,
+                      at_horizon, values, exact, episode, time.perf_counter() - start)
 
 
-def _check_counts(episodes: int, max_steps: int) -> None:
+def check_counts(episodes: int, max_steps: int) -> None:
+    """``--episodes`` and ``--max-steps`` must be at least 1."""
     issues = []
     if episodes < 1:
         issues.append(f"--episodes {episodes}: the number of episodes must be at least 1")
@@ -268,138 +234,6 @@ def _check_counts(episodes: int, max_steps: int) -> None:
         issues.append(f"--max-steps {max_steps}: the time limit must be at least 1 step")
     if issues:
         raise SpecError([Issue((), m) for m in issues])
-
-
-def _model_and_policy(
-    loaded: Loaded, policy_file: str | Path | None
-) -> tuple[FiniteMDP, np.ndarray, str]:
-    """The finite model, π(u | x) to simulate and where it came from; located errors."""
-    spec, source = loaded.spec, loaded.source
-    if policy_file is not None:  # errors about "the policy" point at the option, not the spec
-        source = replace(
-            source, overrides={**source.overrides, ("policy",): f"--policy {policy_file}"}
-        )
-    try:
-        model = build(spec.problem, spec.seed)
-        if isinstance(model, LQModel):
-            raise SpecError(
-                [
-                    Issue(
-                        ("problem", "kind"),
-                        "simulate rolls out finite MDPs; for an lqr problem, `rlcli solve` reports the "
-                        "expected cost and the trajectory of the forward pass",
-                    )
-                ]
-            )
-        if policy_file is not None:
-            pi, name = _policy_from_file(Path(policy_file), model), f"file:{policy_file}"
-        elif spec.policy is not None:
-            if spec.policy.kind == "linear":
-                from .problems import lqr
-
-                lqr.refuse_linear_policy(spec.policy)
-            pi = policies.probabilities(spec.policy, model, loaded.directory)
-            name = f"spec:{spec.policy.kind}"
-        else:
-            pi, name = policies.uniform(model), "uniform"
-        # γ = 1: the returns are finite only if π terminates — the check policy evaluation uses.
-        ensure_well_posed(model, pi, negative_ok=False)
-    except SpecError as exc:
-        if exc.issues and all(i.path == ("--policy",) for i in exc.issues):
-            raise
-        raise source.error(exc.issues) from None
-    return model, pi, name
-
-
-def _policy_from_file(path: Path, model: FiniteMDP) -> np.ndarray:
-    """π(u | x) of a result JSON written by ``rlcli solve``, for this model's states.
-
-    Errors are reported as ``--policy FILE: message``: a missing file, one that is not a result
-    JSON, a result for other states, a time-varying policy, unknown or unavailable actions.
-    """
-
-    def fail(messages: list[str]) -> SpecError:
-        return SpecError(
-            [Issue(("--policy",), m) for m in messages],
-            lines=[f"--policy {path}: {m}" for m in messages],
-        )
-
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-        states = data["states"]
-        if not isinstance(states, list) or not isinstance(data["policy"], list):
-            raise TypeError
-    except FileNotFoundError:
-        raise fail([f"no such result file {str(path)!r}"]) from None
-    except (OSError, ValueError, KeyError, TypeError):
-        raise fail(
-            [
-                f"{str(path)!r} is not a result JSON written by rlcli solve "
-                "(it needs 'states' and 'policy' lists)"
-            ]
-        ) from None
-    from .spec import ResultPolicy
-
-    policy = data["policy"]
-    try:
-        if not (policy and isinstance(policy[0], list)):  # (a time-varying one: refused below)
-            problems = _mismatch(data, model)
-            if problems:
-                raise fail(problems)
-        spec = ResultPolicy.model_validate({"kind": "result", "path": str(path)})
-        return policies.probabilities(spec, model, None)
-    except SpecError as exc:
-        raise fail(list(dict.fromkeys(i.message for i in exc.issues))) from None
-    except (TypeError, ValueError, AttributeError, IndexError):  # entries of the wrong shape
-        raise fail(
-            [
-                f"{str(path)!r} is not a result JSON written by rlcli solve "
-                "(its 'policy' entries are not action names)"
-            ]
-        ) from None
-
-
-def _names(names: list[Any], limit: int = 5) -> str:
-    shown = ", ".join(f"'{n}'" for n in names[:limit])
-    return shown + (f" and {len(names) - limit} more" if len(names) > limit else "")
-
-
-def _mismatch(data: dict[str, Any], model: FiniteMDP) -> list[str]:
-    """Why a result's states and actions do not fit this model (one message each), if they don't."""
-    states, policy = data["states"], data["policy"]
-    known = model.states if isinstance(model.states, NumberedNames) else set(model.states)
-    foreign = [s for s in states if str(s) not in known]
-    if foreign:
-        return [
-            f"the result is for another problem: its states {_names(foreign)} are not "
-            f"states of this one ({model.n_states} states)"
-        ]
-    actions = set(model.actions)
-    used = list(dict.fromkeys(a for a in policy if a is not None))
-    unknown = [a for a in used if str(a) not in actions]
-    if unknown:
-        return [
-            f"the result is for another problem: its actions {_names(unknown)} are not "
-            f"actions of this one ({_names(list(model.actions))})"
-        ]
-    acting = {str(s) for s, a in zip(states, policy, strict=False) if a is not None}
-    if data.get("policy_probabilities") is not None:
-        acting |= {
-            str(s)
-            for s, p in zip(states, data["policy_probabilities"], strict=False)
-            if p is not None
-        }
-    missing = [
-        model.states[int(x)]
-        for x in np.flatnonzero(~model.terminal)
-        if model.states[int(x)] not in acting
-    ]
-    if missing:
-        return [
-            f"the result is for another problem: it has no action for this problem's "
-            f"non-terminal states {_names(missing)}"
-        ]
-    return []
 
 
 def _add_terminal_rewards(model: FiniteMDP, e: Episodes, at_horizon: np.ndarray) -> Episodes:

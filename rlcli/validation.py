@@ -14,8 +14,7 @@ from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
-from .errors import Issue
-from .loader import did_you_mean
+from .errors import Issue, did_you_mean
 
 TAGS = ("kind", "algorithm")
 

@@ -17,12 +17,14 @@ from rich.console import Console
 from typer.testing import CliRunner
 
 import rlcli
-from rlcli import learning
+from rlcli import schedules
 from rlcli.api import build_model, load
 from rlcli.cli import app
 from rlcli.errors import SpecError
-from rlcli.solvers import td_kernels as tk
+from rlcli.sampler import EPISODES
 from rlcli.solvers.registry import SOLVERS
+from rlcli.solvers.tabular import driver
+from rlcli.solvers.tabular import kernels as tk
 
 ROOT = Path(__file__).resolve().parent.parent
 LEARNERS = ["monte_carlo", "sarsa", "q_learning", "double_q_learning", "expected_sarsa",
@@ -56,11 +58,9 @@ def without_wall_time(text: str) -> str:
 
 @pytest.mark.parametrize("name", [*LEARNERS, "monte_carlo_prediction"])
 def test_every_learner_is_registered_for_every_finite_mdp_kind(name: str) -> None:
-    from rlcli.config import FINITE_MDP_KINDS
-
     entry = SOLVERS[name]
     assert entry.name == name
-    assert entry.kinds == FINITE_MDP_KINDS
+    assert entry.families == frozenset({"finite"})
     assert entry.horizons == frozenset({"infinite"})
     assert entry.needs_policy == (name == "monte_carlo_prediction")
 
@@ -73,7 +73,7 @@ def test_defaults_follow_the_book() -> None:
     assert mc.alpha.kind == "visits" and mc.alpha.power == 1.0
     assert td.alpha.kind == "constant" and td.alpha.value == 0.1
     assert td.exploration.kind == "epsilon_greedy" and td.exploration.epsilon.value == 0.1
-    assert td.budget() == (False, learning.DEFAULT_EPISODES)
+    assert td.budget() == (False, EPISODES)
     steps = load({"problem": FROZEN_LAKE, "solver": {"algorithm": "sarsa", "steps": 500}})
     assert steps.spec.solver.budget() == (True, 500)
 
@@ -93,26 +93,26 @@ def test_a_bare_number_is_a_constant_schedule() -> None:
 def test_schedules() -> None:
     """linear: start → end over the first `fraction` of the budget; exponential:
     end + (start − end)·decay^k; visits: 1/N^power."""
-    linear = learning._encode(learning.LinearSchedule(kind="linear", start=1.0, end=0.1,
+    linear = driver._encode(schedules.LinearSchedule(kind="linear", start=1.0, end=0.1,
                                                       fraction=0.5))
     assert tk.schedule(linear, 0, 100.0) == 1.0
     assert tk.schedule(linear, 25, 100.0) == pytest.approx(0.55)
     assert tk.schedule(linear, 50, 100.0) == pytest.approx(0.1)
     assert tk.schedule(linear, 90, 100.0) == pytest.approx(0.1)
-    expo = learning._encode(learning.ExponentialSchedule(kind="exponential", start=1.0, end=0.2,
+    expo = driver._encode(schedules.ExponentialSchedule(kind="exponential", start=1.0, end=0.2,
                                                          decay=0.5))
     assert [tk.schedule(expo, k, 10.0) for k in (0, 1, 2)] == pytest.approx([1.0, 0.6, 0.4])
-    visits = learning._encode(learning.VisitsSchedule(kind="visits", power=0.75))
+    visits = driver._encode(schedules.VisitsSchedule(kind="visits", power=0.75))
     assert tk.step_size(visits, 16, 3, 10.0) == pytest.approx(0.125)
-    constant = learning._encode(learning.ConstantSchedule(kind="constant", value=0.3))
+    constant = driver._encode(schedules.ConstantSchedule(kind="constant", value=0.3))
     assert tk.step_size(constant, 16, 3, 10.0) == 0.3
 
 
 def _kernel_inputs(problem: dict, method: int, mc: bool = False):
     model = build_model(load({"problem": problem, "solver": {"algorithm": "q_learning"}}))
-    env = learning._environment(model)
-    seed = learning._new_seed(np.random.default_rng(7), model.n_states, model.n_actions, 0.5,
-                              learning.Method("mc" if mc else "td", method))
+    env = driver._environment(model)
+    seed = driver._new_seed(np.random.default_rng(7), model.n_states, model.n_actions, 0.5,
+                            "mc" if mc else "td", method == tk.DOUBLE_Q)
     return model, env, seed
 
 
@@ -140,12 +140,12 @@ def _run_mc(fn, problem, kind, explore, alpha, policy_cdf, episodes=150):
 
 
 EXPLORATIONS = [
-    (tk.EPSILON_GREEDY, learning.LinearSchedule(kind="linear", start=1.0, end=0.1, fraction=0.5)),
-    (tk.SOFTMAX, learning.ConstantSchedule(kind="constant", value=0.3)),
-    (tk.UCB, learning.ConstantSchedule(kind="constant", value=0.0)),
+    (tk.EPSILON_GREEDY, schedules.LinearSchedule(kind="linear", start=1.0, end=0.1, fraction=0.5)),
+    (tk.SOFTMAX, schedules.ConstantSchedule(kind="constant", value=0.3)),
+    (tk.UCB, schedules.ConstantSchedule(kind="constant", value=0.0)),
 ]
-ALPHAS = [learning.ConstantSchedule(kind="constant", value=0.2),
-          learning.VisitsSchedule(kind="visits", power=0.8)]
+ALPHAS = [schedules.ConstantSchedule(kind="constant", value=0.2),
+          schedules.VisitsSchedule(kind="visits", power=0.8)]
 TD_METHODS = [(tk.SARSA, tk.NO_TRACES), (tk.Q_LEARNING, tk.NO_TRACES),
               (tk.EXPECTED_SARSA, tk.NO_TRACES), (tk.DOUBLE_Q, tk.NO_TRACES),
               (tk.SARSA, tk.ACCUMULATING), (tk.Q_LEARNING, tk.REPLACING)]
@@ -159,8 +159,8 @@ def test_compiled_td_kernel_is_the_python_code(method: int, traces: int) -> None
         pytest.skip("numba is not installed: the kernels already run as plain Python")
     for kind, explore in EXPLORATIONS:
         for alpha in ALPHAS:
-            args = (FROZEN_LAKE, method, traces, kind, learning._encode(explore),
-                    learning._encode(alpha))
+            args = (FROZEN_LAKE, method, traces, kind, driver._encode(explore),
+                    driver._encode(alpha))
             *_, compiled = _run_td(tk.td_episodes, *args)
             *_, plain = _run_td(tk.td_episodes.py_func, *args)
             for a, b in zip(compiled, plain, strict=True):
@@ -172,14 +172,14 @@ def test_compiled_mc_kernel_is_the_python_code() -> None:
         pytest.skip("numba is not installed: the kernels already run as plain Python")
     model = build_model(load({"problem": FROZEN_LAKE, "solver": {"algorithm": "q_learning"}}))
     uniform = np.cumsum(np.where(model.available.T, 0.25, 0.0), axis=1)
-    cases = [(kind, learning._encode(e), np.ones((1, 1))) for kind, e in EXPLORATIONS]
+    cases = [(kind, driver._encode(e), np.ones((1, 1))) for kind, e in EXPLORATIONS]
     cases.append((tk.FIXED, np.zeros(4), uniform))
     for kind, explore, cdf in cases:
         for alpha in ALPHAS:
             *_, compiled = _run_mc(tk.mc_episodes, FROZEN_LAKE, kind, explore,
-                                   learning._encode(alpha), cdf)
+                                   driver._encode(alpha), cdf)
             *_, plain = _run_mc(tk.mc_episodes.py_func, FROZEN_LAKE, kind, explore,
-                                learning._encode(alpha), cdf)
+                                driver._encode(alpha), cdf)
             for a, b in zip(compiled, plain, strict=True):
                 np.testing.assert_array_equal(a, b)
 
@@ -189,12 +189,12 @@ def test_only_available_inputs_are_taken(method: int, traces: int) -> None:
     """Whatever the exploration rule, N(x, u) stays 0 where u ∉ U(x) (and at terminal states)."""
     for kind, explore in EXPLORATIONS:
         model, s, _ = _run_td(tk.td_episodes, RESTRICTED, method, traces, kind,
-                              learning._encode(explore), learning._encode(ALPHAS[0]))
+                              driver._encode(explore), driver._encode(ALPHAS[0]))
         assert s.N.sum() > 0
         assert (s.N.T[~model.available] == 0).all()
     for kind, explore in EXPLORATIONS:
-        model, s, _ = _run_mc(tk.mc_episodes, RESTRICTED, kind, learning._encode(explore),
-                              learning._encode(ALPHAS[1]), np.ones((1, 1)))
+        model, s, _ = _run_mc(tk.mc_episodes, RESTRICTED, kind, driver._encode(explore),
+                              driver._encode(ALPHAS[1]), np.ones((1, 1)))
         assert s.N.sum() > 0
         assert (s.N.T[~model.available] == 0).all()
 
@@ -246,7 +246,7 @@ def test_the_json_has_the_contract_keys_and_no_nan() -> None:
     # V* from the default exact solve, certified to its tolerance 1e-8 (the learners' Q* to 1e-10)
     assert d["optimal_value"] == pytest.approx(
         rlcli.solve({"problem": FROZEN_LAKE}).solution.values[0], abs=1e-8 + 1e-10)
-    assert len(d["trace"]) == learning.CHECKPOINTS
+    assert len(d["trace"]) == driver.CHECKPOINTS
     assert d["trace"][-1]["error_bound"] == d["q_error"]
 
 
@@ -274,8 +274,8 @@ def test_checkpoints_do_not_change_what_is_learned(monkeypatch: pytest.MonkeyPat
     same tables and learning curve."""
     spec = dict(algorithm="sarsa_lambda", episodes=300, seeds=3, traces="replacing")
     first = solve(FROZEN_LAKE, **spec).to_dict()
-    monkeypatch.setattr(learning, "CHECKPOINTS", 7)
-    monkeypatch.setattr(learning, "SYNCS", 2)
+    monkeypatch.setattr(driver, "CHECKPOINTS", 7)
+    monkeypatch.setattr(driver, "SYNCS", 2)
     second = solve(FROZEN_LAKE, **spec).to_dict()
     assert second["q_values"] == first["q_values"]
     assert second["learning_curve"] == first["learning_curve"]
@@ -335,7 +335,7 @@ def test_progress_is_reported() -> None:
     calls: list[tuple[int, float]] = []
     rlcli.solve({"problem": FROZEN_LAKE, "solver": {"algorithm": "q_learning", "episodes": 100}},
                 progress=lambda i, e: calls.append((i, e)))
-    assert len(calls) == learning.CHECKPOINTS
+    assert len(calls) == driver.CHECKPOINTS
     assert calls[-1][0] == 100 and all(np.isfinite(e) for _, e in calls)
 
 

@@ -27,6 +27,7 @@ import numpy as np
 import pytest
 
 import rlcli
+from rlcli import linear_systems as ls
 from rlcli.errors import SpecError
 from rlcli.models import LQModel
 from rlcli.solvers import lq_kernels as lq
@@ -463,31 +464,41 @@ def hidden_mode(lam: float, seed: int, *, observable: bool = True):
     return A, B, T, Ti
 
 
+def uncontrollable_mode(A, B):
+    """The stabilizability half of the builder's PBH test (its Q plays no part in it)."""
+    return ls.stabilizable_and_detectable(A, B, np.eye(len(A)))[0]
+
+
+def undetectable_mode(A, Q):
+    """The detectability half of the builder's PBH test (its B plays no part in it)."""
+    return ls.stabilizable_and_detectable(A, np.zeros((len(A), 1)), Q)[1]
+
+
 @pytest.mark.parametrize("seed", range(5))
 def test_pbh_finds_a_disguised_uncontrollable_mode(seed) -> None:
     A, B, _, _ = hidden_mode(1.3, seed)
-    lam, w = lq.uncontrollable_mode(A, B)
+    lam, w = uncontrollable_mode(A, B)
     assert lam == pytest.approx(1.3, rel=1e-8)
     w = np.asarray(w)
     assert np.linalg.norm(w.conj() @ B) < 1e-8 * np.linalg.norm(B)  # wᴴB = 0
     assert np.linalg.norm(w.conj() @ A - lam * w.conj()) < 1e-8 * np.linalg.norm(A)  # wᴴA = λwᴴ
     A_stable, B_stable, _, _ = hidden_mode(0.7, seed)  # an uncontrollable *stable* mode is fine
-    assert lq.uncontrollable_mode(A_stable, B_stable) is None or \
-        abs(lq.uncontrollable_mode(A_stable, B_stable)[0]) >= 1  # another mode of A1, if unstable
+    assert uncontrollable_mode(A_stable, B_stable) is None or \
+        abs(uncontrollable_mode(A_stable, B_stable)[0]) >= 1  # another mode of A1, if unstable
 
 
 @pytest.mark.parametrize("seed", range(5))
 def test_pbh_detectability(seed) -> None:
     A, _, _, Ti = hidden_mode(1.3, seed)
     Q = Ti.T @ np.diag([1.0, 1.0, 1.0, 0.0]) @ Ti  # ⪰ 0, blind to the last modal coordinate
-    lam, v = lq.undetectable_mode(A, Q)
+    lam, v = undetectable_mode(A, Q)
     assert lam == pytest.approx(1.3, rel=1e-8)
     assert np.linalg.norm(Q @ v) < 1e-8 * np.linalg.norm(Q)
     assert np.linalg.norm(A @ v - lam * v) < 1e-8 * np.linalg.norm(A)
-    assert lq.undetectable_mode(A, Q + 1e-3 * np.eye(4)) is None
+    assert undetectable_mode(A, Q + 1e-3 * np.eye(4)) is None
     # the builder's single-eigendecomposition form finds the same mode
     B = np.random.default_rng(seed).standard_normal((4, 2))  # generic: controllable
-    uncontrollable, undetectable = lq.stabilizable_and_detectable(A, B, Q)
+    uncontrollable, undetectable = ls.stabilizable_and_detectable(A, B, Q)
     assert uncontrollable is None and undetectable is not None
     assert undetectable[0] == pytest.approx(lam, rel=1e-12)
 
@@ -507,8 +518,8 @@ def test_controllable_jordan_block_is_stabilizable() -> None:
     """The double integrator's A is a Jordan block at λ = 1 (defective); (A, B) is controllable."""
     A = np.array(DOUBLE_INTEGRATOR["A"])
     B = np.array(DOUBLE_INTEGRATOR["B"])
-    assert lq.uncontrollable_mode(A, B) is None
-    assert lq.undetectable_mode(A, np.eye(2)) is None
+    assert uncontrollable_mode(A, B) is None
+    assert undetectable_mode(A, np.eye(2)) is None
 
 
 # --- output shape and determinism --------------------------------------------------------------

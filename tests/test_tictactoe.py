@@ -37,8 +37,8 @@ import rlcli
 from rlcli.api import build_model, load
 from rlcli.errors import SpecError
 from rlcli.problems import tictactoe as ttt
+from rlcli.problems.tictactoe import TictactoeProblem
 from rlcli.render.board import board_picture, game_summary
-from rlcli.spec import TictactoeProblem
 
 ROOT = Path(__file__).resolve().parents[1]
 EMPTY = "........."

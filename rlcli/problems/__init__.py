@@ -1,4 +1,5 @@
-"""Problem builders: one module per ``problem.kind``, each ``build(spec) -> model``.
+"""Problem kinds: one module per ``problem.kind``, each with its spec section, ``build(spec) -> model``
+and a ``KIND`` entry in ``PROBLEMS``.
 
 This is the only place that turns the names a user wrote into indices. Builders report every
 semantic problem they find as ``Issue``s at paths into the spec, raised together.
@@ -7,9 +8,14 @@ semantic problem they find as ``Issue``s at paths into the spec, raised together
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Any
 
 from ..errors import Issue, ModelError, SpecError
+from ..lazy import LazyRegistry
+from ..models import Model
+from ..spec import Strict
 
 
 class IssueList(list[Issue]):
@@ -49,19 +55,27 @@ def ensure_fits(needed: int, what: str) -> None:
         )
 
 
-BUILDERS = {
-    "tabular": "tabular",
-    "gridworld": "gridworld",
-    "forest": "forest",
-    "random": "random_mdp",
-    "lqr": "lqr",
-    "tictactoe": "tictactoe",
-}  # kind -> module
+@dataclass(frozen=True)
+class ProblemKind:
+    """One registered problem kind: its ``problem:`` section, its builder, its model family."""
+
+    name: str
+    spec: type[Strict]
+    build: Callable[[Any, int], Model]  # (validated section, the spec's seed) -> model
+    family: str  # ``Model.family`` of what it builds: which solvers apply
+    summary: str
 
 
-def build(problem: Any, seed: int = 0) -> Any:
-    """Build the model of a validated ``problem`` spec; ``seed`` feeds generated problems."""
-    import importlib
-
-    module = importlib.import_module(f"{__package__}.{BUILDERS[problem.kind]}")
-    return module.build(problem, seed)
+# kind -> (module in rlcli.problems, the ProblemKind's name there): adding a kind is one module
+# plus one line here. Modules are imported on first use.
+PROBLEMS: LazyRegistry[ProblemKind] = LazyRegistry(
+    __package__,
+    {
+        "tabular": ("tabular", "KIND"),
+        "gridworld": ("gridworld", "KIND"),
+        "forest": ("forest", "KIND"),
+        "random": ("random_mdp", "KIND"),
+        "tictactoe": ("tictactoe", "KIND"),
+        "lqr": ("lqr", "KIND"),
+    },
+)

@@ -8,11 +8,26 @@ oldest, nothing in class 0 — exactly as pymdptoolbox defines them.
 
 from __future__ import annotations
 
+from typing import Annotated, Literal
+
 import numpy as np
+from pydantic import Field
 
 from ..models import CSR, FiniteMDP, NumberedNames, estimate_bytes
-from ..spec import ForestProblem
-from . import ensure_fits
+from ..spec import Discount, FiniteProblem, Real
+from . import ProblemKind, ensure_fits
+
+
+class ForestProblem(FiniteProblem):
+    """pymdptoolbox's forest-management example (``mdptoolbox.example.forest``)."""
+
+    kind: Literal["forest"]
+    states: Annotated[int, Field(ge=2)] = 3
+    r1: Real = Field(4.0, description="Reward for waiting in the oldest state.")
+    r2: Real = Field(2.0, description="Reward for cutting in the oldest state.")
+    p: Annotated[Real, Field(ge=0.0, le=1.0)] = Field(0.1, description="Probability of a fire.")
+    discount: Discount = 0.96
+
 
 
 def build(spec: ForestProblem, seed: int = 0) -> FiniteMDP:
@@ -40,3 +55,6 @@ def build(spec: ForestProblem, seed: int = 0) -> FiniteMDP:
         horizon=None if spec.horizon == "infinite" else spec.horizon,
         kind="forest",
     )
+
+
+KIND = ProblemKind("forest", ForestProblem, build, "finite", "pymdptoolbox's forest management")

@@ -8,11 +8,80 @@ directions with equal probability (FrozenLake's ``is_slippery``: 1/3 each way).
 
 from __future__ import annotations
 
+from typing import Annotated, Any, Literal
+
 import numpy as np
+from pydantic import Field, model_validator
 
 from ..models import CSR, FiniteMDP, Outcomes
-from ..spec import GridworldProblem
-from . import IssueList
+from ..spec import Discount, FiniteProblem, Real, Strict
+from . import IssueList, ProblemKind
+
+
+class GridRewards(Strict):
+    """The reward of a move, by the tile it enters (contract §1.2)."""
+
+    goal: Real = 1.0
+    hole: Real = 0.0
+    step: Real = 0.0
+    cliff: Real = -100.0
+    wall_bump: Real | None = Field(None, description="A blocked move; default: `step`.")
+
+
+GRID_PRESETS: dict[str, dict[str, Any]] = {
+    # Gymnasium FrozenLake-v1 (is_slippery=True), maps from gymnasium/envs/toy_text/frozen_lake.py.
+    "frozen_lake_4x4": {
+        "map": "SFFF\nFHFH\nFFFH\nHFFG",
+        "success_rate": 1 / 3,
+        "rewards": {"goal": 1.0, "hole": 0.0, "step": 0.0},
+    },
+    "frozen_lake_8x8": {
+        "map": "SFFFFFFF\nFFFFFFFF\nFFFHFFFF\nFFFFFHFF\nFFFHFFFF\nFHHFFFHF\nFHFFHFHF\nFFFHFFFG",
+        "success_rate": 1 / 3,
+        "rewards": {"goal": 1.0, "hole": 0.0, "step": 0.0},
+    },
+    # Gymnasium CliffWalking-v1 / Sutton & Barto (2018) Example 6.6.
+    "cliff_walking": {
+        "map": "FFFFFFFFFFFF\nFFFFFFFFFFFF\nFFFFFFFFFFFF\nSCCCCCCCCCCG",
+        "success_rate": 1.0,
+        "rewards": {"goal": -1.0, "step": -1.0, "cliff": -100.0},
+    },
+}
+
+
+class GridworldProblem(FiniteProblem):
+    """Frozen Lake / Cliff Walking style grid worlds (contract §1.2)."""
+
+    kind: Literal["gridworld"]
+    preset: Literal["frozen_lake_4x4", "frozen_lake_8x8", "cliff_walking"] | None = None
+    map: str | list[str] | None = Field(
+        None, description="Rows of S F H G W C, as one string or a list; required without a preset."
+    )
+    success_rate: Annotated[Real, Field(gt=0.0, le=1.0)] = Field(
+        1.0, description="P(move as intended); the rest split between the perpendicular moves."
+    )
+    rewards: GridRewards = Field(default_factory=GridRewards)
+    discount: Discount = 0.99
+
+    @model_validator(mode="before")
+    @classmethod
+    def _fill_preset(cls, data: Any) -> Any:
+        if isinstance(data, dict) and isinstance(data.get("preset"), str):
+            preset = GRID_PRESETS.get(data["preset"])
+            if preset is not None:
+                merged = {**preset, **data}
+                if isinstance(data.get("rewards"), dict):
+                    merged["rewards"] = {**preset["rewards"], **data["rewards"]}
+                return merged
+        return data
+
+    @property
+    def rows(self) -> list[str]:
+        if self.map is None:
+            return []
+        text = self.map if isinstance(self.map, str) else "\n".join(self.map)
+        return [row.strip() for row in text.strip().splitlines() if row.strip()]
+
 
 ACTIONS = ("left", "down", "right", "up")
 MOVES = ((0, -1), (1, 0), (0, 1), (-1, 0))  # (drow, dcol) of each action
@@ -101,3 +170,8 @@ def build(spec: GridworldProblem, seed: int = 0) -> FiniteMDP:
         kind="gridworld",
         grid=tuple(rows),
     )
+
+
+KIND = ProblemKind(
+    "gridworld", GridworldProblem, build, "finite", "Frozen Lake / Cliff Walking grid worlds"
+)

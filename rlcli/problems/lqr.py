@@ -15,15 +15,38 @@ from __future__ import annotations
 
 import math
 import numbers
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
+from pydantic import Field
 
+from .. import linear_systems as lq
 from ..errors import Issue, SpecError
 from ..models import LQModel
-from ..solvers import lq_kernels as lq
-from ..spec import LinearPolicy, LqrProblem
-from . import IssueList, ensure_fits
+from ..spec import Discount, Horizon, LinearPolicy, Matrix, MatrixData, Strict, Vector
+from . import IssueList, ProblemKind, ensure_fits
+
+
+class LqrProblem(Strict):
+    """A linear-quadratic problem (contract §1.4; reference (3.71)–(3.103)).
+
+    x_{k+1} = A x_k + B u_k + w_k, cost Σ γ^k ½(xᵀQx + uᵀRu) + γ^N ½x_NᵀQ_N x_N, minimized.
+    ``Phi``/``Gamma`` are the chapter's names for A/B; exactly one of each pair is required.
+    """
+
+    kind: Literal["lqr"]
+    A: MatrixData | None = Field(None, description="Φ, n×n; or a list of N matrices A_k.")
+    Phi: MatrixData | None = Field(None, description="Alias of A.")
+    B: MatrixData | None = Field(None, description="Γ, n×m; or a list of N matrices B_k.")
+    Gamma: MatrixData | None = Field(None, description="Alias of B.")
+    Q: MatrixData = Field(description="State weight Q ⪰ 0, n×n; or a list of N matrices Q_k.")
+    R: MatrixData = Field(description="Input weight R ≻ 0, m×m; or a list of N matrices R_k.")
+    QN: Matrix | None = Field(None, description="Terminal weight Q_N ⪰ 0; default Q (Q_{N-1}).")
+    W: Matrix | None = Field(None, description="Covariance of the disturbance w_k ⪰ 0; default 0.")
+    x0: Vector = Field(description="Initial state of the forward pass and of the expected cost.")
+    horizon: Horizon = Field("infinite", description="`infinite` or the number of stages N ≥ 1.")
+    discount: Discount = 1.0
+
 
 # |M − Mᵀ| beyond this fraction of max|M| is a typo, not rounding in the user's numbers.
 SYMMETRY = 1e-10
@@ -220,7 +243,7 @@ def check_definite(
         lam, V = np.linalg.eigh(S)
         norm = float(np.abs(lam).max(initial=0.0))
         low = float(lam[0])
-        vec = lq.fmt_vector(lq._unit_phase(V[:, 0].astype(complex)))
+        vec = lq.fmt_vector(lq.unit_phase(V[:, 0].astype(complex)))
         if strict and low <= DEFINITENESS * norm:
             state = (
                 "is singular: its smallest eigenvalue is"
@@ -448,3 +471,6 @@ def refuse_linear_policy(policy: Any) -> None:
             )
         ]
     )
+
+
+KIND = ProblemKind("lqr", LqrProblem, build, "lq", "a linear-quadratic control problem")

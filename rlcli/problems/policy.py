@@ -8,9 +8,8 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import Issue, SpecError
-from ..loader import did_you_mean
-from ..models import FiniteMDP
+from ..errors import Issue, SpecError, did_you_mean
+from ..models import FiniteMDP, NumberedNames
 from ..spec import DeterministicPolicy, ResultPolicy, StochasticPolicy
 from . import IssueList
 
@@ -89,35 +88,85 @@ def probabilities(policy: Any, model: FiniteMDP, spec_dir: Path | None = None) -
 def _from_result(
     policy: ResultPolicy, model: FiniteMDP, spec_dir: Path | None, issues: IssueList
 ) -> dict[str, tuple[dict[str, float], tuple[Any, ...]]]:
+    """The policy of a result JSON written by ``rlcli solve``, as state -> {action: π(u | x)}.
+
+    This is the one reader of result policies (``policy: {kind: result}`` and ``simulate
+    --policy``); every problem with the file is an issue at ``policy.path``.
+    """
     path = Path(policy.path)
     if not path.is_absolute() and spec_dir is not None:
         path = spec_dir / path
+
+    def refuse(message: str) -> SpecError:
+        return SpecError([Issue(("policy", "path"), message)])
+
     not_a_result = f"{str(path)!r} is not a result JSON written by rlcli solve"
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
         states, actions = data["states"], data["policy"]
-        probs = data.get("policy_probabilities")
-        if not (isinstance(states, list) and isinstance(actions, list)
-                and len(states) == len(actions) and (probs is None or len(probs) == len(states))):
+        if not (isinstance(states, list) and isinstance(actions, list)):
             raise ValueError(not_a_result)
     except FileNotFoundError:
-        raise SpecError([Issue(("policy", "path"), f"no such result file {str(path)!r}")]) from None
+        raise refuse(f"no such result file {str(path)!r}") from None
     except (OSError, ValueError, KeyError, TypeError):
-        raise SpecError([Issue(("policy", "path"), not_a_result)]) from None
+        raise refuse(f"{not_a_result} (it needs 'states' and 'policy' lists)") from None
     if actions and isinstance(actions[0], list):
-        issues.add(
-            ("path",),
-            "the result holds a time-varying (finite-horizon) policy; "
-            "a stationary policy is needed here",
-        )
-        issues.raise_if_any()
+        raise refuse("the result holds a time-varying (finite-horizon) policy; "
+                     "a stationary policy is needed here")
+    probs = data.get("policy_probabilities")
+    if len(actions) != len(states) or (probs is not None and len(probs) != len(states)):
+        raise refuse(f"{not_a_result} (its 'states' and 'policy' differ in length)")
     table: dict[str, tuple[dict[str, float], tuple[Any, ...]]] = {}
-    for i, state in enumerate(states):
-        if probs is not None and probs[i] is not None:
-            row = {a: p for a, p in zip(data["actions"], probs[i], strict=False) if p > 0}
-        elif actions[i] is None:
-            continue  # terminal in the result
-        else:
-            row = {actions[i]: 1.0}
-        table[state] = (row, ("path",))
+    try:
+        mismatch = _mismatch(data, model)
+        if mismatch:
+            raise refuse(mismatch)
+        for i, state in enumerate(states):
+            if probs is not None and probs[i] is not None:
+                row = {str(a): _probability(p)
+                       for a, p in zip(data["actions"], probs[i], strict=False) if p != 0}
+            elif actions[i] is None:
+                continue  # terminal in the result
+            else:
+                row = {str(actions[i]): 1.0}
+            table[str(state)] = (row, ("path",))
+    except (TypeError, KeyError, AttributeError):
+        raise refuse(f"{not_a_result} (its 'policy' entries are not action names)") from None
     return table
+
+
+def _probability(p: Any) -> float:
+    if isinstance(p, bool) or not isinstance(p, int | float):
+        raise TypeError(p)
+    return float(p)
+
+
+def _names(names: list[Any], limit: int = 5) -> str:
+    shown = ", ".join(f"'{n}'" for n in names[:limit])
+    return shown + (f" and {len(names) - limit} more" if len(names) > limit else "")
+
+
+def _mismatch(data: dict[str, Any], model: FiniteMDP) -> str | None:
+    """Why a result's states and actions do not fit this model, if they don't."""
+    states, policy = data["states"], data["policy"]
+    known = model.states if isinstance(model.states, NumberedNames) else set(model.states)
+    foreign = [s for s in states if str(s) not in known]
+    if foreign:
+        return (f"the result is for another problem: its states {_names(foreign)} are not "
+                f"states of this one ({model.n_states} states)")
+    actions = set(model.actions)
+    used = list(dict.fromkeys(a for a in policy if a is not None and not isinstance(a, list)))
+    unknown = [a for a in used if str(a) not in actions]
+    if unknown:
+        return (f"the result is for another problem: its actions {_names(unknown)} are not "
+                f"actions of this one ({_names(list(model.actions))})")
+    acting = {str(s) for s, a in zip(states, policy, strict=False) if a is not None}
+    if data.get("policy_probabilities") is not None:
+        acting |= {str(s) for s, p in zip(states, data["policy_probabilities"], strict=False)
+                   if p is not None}
+    missing = [model.states[int(x)] for x in np.flatnonzero(~model.terminal)
+               if model.states[int(x)] not in acting]
+    if missing:
+        return (f"the result is for another problem: it has no action for this problem's "
+                f"non-terminal states {_names(missing)}")
+    return None

@@ -6,11 +6,26 @@ range): 10^6 states × 4 actions × 5 successors is a few hundred MB and a secon
 
 from __future__ import annotations
 
+from typing import Annotated, Literal
+
 import numpy as np
+from pydantic import Field
 
 from ..models import CSR, FiniteMDP, NumberedNames, estimate_bytes
-from ..spec import RandomProblem
-from . import IssueList, ensure_fits
+from ..spec import Discount, FiniteProblem
+from . import IssueList, ProblemKind, ensure_fits
+
+
+class RandomProblem(FiniteProblem):
+    """A random sparse MDP for scale: `successors` random next states per (x, u)."""
+
+    kind: Literal["random"]
+    states: Annotated[int, Field(ge=1)]
+    actions: Annotated[int, Field(ge=1)] = 4
+    successors: Annotated[int, Field(ge=1)] = 5
+    seed: int | None = Field(None, description="Generator seed; default: the spec's seed.")
+    discount: Discount = 0.95
+
 
 
 def build(spec: RandomProblem, seed: int = 0) -> FiniteMDP:
@@ -44,3 +59,6 @@ def build(spec: RandomProblem, seed: int = 0) -> FiniteMDP:
         horizon=None if spec.horizon == "infinite" else spec.horizon,
         kind="random",
     )
+
+
+KIND = ProblemKind("random", RandomProblem, build, "finite", "a random sparse MDP for scale")

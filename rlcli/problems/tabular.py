@@ -9,14 +9,79 @@ from __future__ import annotations
 
 from collections import defaultdict
 from collections.abc import Sequence
-from typing import Any
+from typing import Annotated, Any, Literal
 
 import numpy as np
+from pydantic import Field, model_validator
 
-from ..loader import did_you_mean
+from ..errors import did_you_mean
 from ..models import CSR, FiniteMDP, Outcomes
-from ..spec import TabularProblem, dynamics_forms
-from . import IssueList, ensure_fits
+from ..spec import Discount, FiniteProblem, Name, Real, Strict
+from . import IssueList, ProblemKind, ensure_fits
+
+
+class Outcome(Strict):
+    """One outcome of the dynamic function p(x', r | x, u), (3.12)."""
+
+    state: Name
+    action: Name
+    next: Name
+    probability: Annotated[Real, Field(ge=0.0, le=1.0)]
+    reward: Real = 0.0
+
+
+class TabularProblem(FiniteProblem):
+    """A finite MDP written out (contract §1.1)."""
+
+    kind: Literal["tabular"]
+    states: Annotated[list[Name], Field(min_length=1)] | Annotated[int, Field(ge=1)] = Field(
+        description="Unique state names, or a count n (names '0'..'n-1')."
+    )
+    actions: Annotated[list[Name], Field(min_length=1)] | Annotated[int, Field(ge=1)] = Field(
+        description="Unique action names, or a count m (names '0'..'m-1')."
+    )
+    discount: Discount
+    transitions: dict[Name, dict[Name, dict[Name, Real]]] | None = Field(
+        None, description="P(x' | x, u) as state -> action -> {next: probability}."
+    )
+    transition_matrices: dict[Name, list[list[Real]]] | None = Field(
+        None, description="One row-stochastic |X|×|X| matrix per action, in `states` order."
+    )
+    outcomes: list[Outcome] | None = Field(
+        None, description="p(x', r | x, u) as a list of outcomes."
+    )
+    rewards: dict[Name, dict[Name, Real | dict[Name, Real]]] = Field(
+        default_factory=dict,
+        description="r(x, u) as state -> action -> value, or r(x, u, x') as ... -> {next: value}.",
+    )
+    terminal_states: list[Name] = Field(default_factory=list, description="Absorbing, value 0.")
+    terminal_rewards: dict[Name, Real] = Field(
+        default_factory=dict, description="r_N(x) for a finite horizon."
+    )
+    initial: dict[Name, Real] | None = Field(None, description="p(x0); default uniform.")
+    available_actions: dict[Name, list[Name]] | None = Field(
+        None, description="U(x): state -> actions; default all actions everywhere."
+    )
+
+    @model_validator(mode="after")
+    def _one_dynamics_form(self) -> TabularProblem:
+        given = dynamics_forms(self)
+        if len(given) > 1:
+            raise ValueError(
+                "give the dynamics in exactly one of 'transitions', 'transition_matrices' "
+                f"or 'outcomes' (found {' and '.join(given)})"
+            )
+        return self
+
+
+def dynamics_forms(problem: TabularProblem) -> list[str]:
+    """Which of the three dynamics keys a tabular problem uses."""
+    return [
+        k
+        for k in ("transitions", "transition_matrices", "outcomes")
+        if getattr(problem, k) is not None
+    ]
+
 
 SUM_TOLERANCE = 1e-9
 
@@ -286,3 +351,6 @@ def _initial(spec: TabularProblem, X: Names, terminal: np.ndarray, issues: Issue
     if abs(total - 1.0) > SUM_TOLERANCE:
         issues.add(("initial",), f"probabilities sum to {total:.12g}, expected 1")
     return initial
+
+
+KIND = ProblemKind("tabular", TabularProblem, build, "finite", "a finite MDP written out")

@@ -26,12 +26,41 @@ from __future__ import annotations
 import functools
 from collections.abc import Mapping
 from types import MappingProxyType
+from typing import Annotated, Literal
 
 import numpy as np
+from pydantic import Field
 
 from ..models import CSR, FiniteMDP
-from ..spec import TictactoeProblem
-from . import IssueList
+from ..spec import Discount, FiniteProblem, Real, Strict
+from . import IssueList, ProblemKind
+
+
+class TictactoeRewards(Strict):
+    """Rewards of a tic-tac-toe game, from the agent's side."""
+
+    win: Real = Field(1.0, description="Earned on the move that wins.")
+    loss: Real = Field(-1.0, description="Earned when the opponent's reply wins.")
+    draw: Real = Field(0.0, description="Earned when the board fills without a winner.")
+    move: Real = Field(0.0, description="Earned on every agent move (e.g. -0.01 to hurry).")
+
+
+class TictactoeProblem(FiniteProblem):
+    """Tic-tac-toe against a fixed opponent policy, as a finite MDP (README, `tictactoe`)."""
+
+    kind: Literal["tictactoe"]
+    agent: Literal["X", "O"] = Field("X", description="The agent's mark; X moves first.")
+    opponent: Literal["random", "minimax", "epsilon_minimax"] = Field(
+        "minimax",
+        description="Uniform random; minimax (uniform over its optimal moves); or "
+        "random with probability epsilon, else minimax.",
+    )
+    epsilon: Annotated[Real, Field(ge=0.0, le=1.0)] = Field(
+        0.1, description="For epsilon_minimax: the probability of a uniformly random move."
+    )
+    rewards: TictactoeRewards = Field(default_factory=TictactoeRewards)
+    discount: Discount = 1.0
+
 
 EMPTY = "." * 9
 LINES = ((0, 1, 2), (3, 4, 5), (6, 7, 8), (0, 3, 6), (1, 4, 7), (2, 5, 8), (0, 4, 8), (2, 4, 6))
@@ -240,3 +269,8 @@ def outcome_probabilities(model: FiniteMDP, policy: np.ndarray) -> dict[str, flo
     out = {str(model.states[int(i)]): float(p) for i, p in zip(outcome, found, strict=True)}
     out["playing"] = float(d[live].sum())
     return out
+
+
+KIND = ProblemKind(
+    "tictactoe", TictactoeProblem, build, "finite", "Tic-Tac-Toe against a fixed opponent"
+)

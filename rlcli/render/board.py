@@ -62,12 +62,9 @@ def game_summary(result: Result) -> RenderableType:
     from rich.panel import Panel
     from rich.text import Text
 
-    from ..models import FiniteMDP
     from ..problems.tictactoe import ACTIONS, outcome_probabilities
 
-    s, m = result.solution, result.model
-    if not isinstance(m, FiniteMDP):
-        raise TypeError(f"game_summary draws tictactoe results, not {type(m).__name__}")
+    s, m = result.solution, result.finite
     V = s.values if s.values.ndim == 1 else s.values[0]
     mu = s.policy if s.policy.ndim == 1 else s.policy[0]
     starts = np.flatnonzero(m.initial > 0)

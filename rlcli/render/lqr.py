@@ -14,7 +14,6 @@ from rich.panel import Panel
 from rich.table import Table
 from rich.text import Text
 
-from ..models import LQModel
 from ..result import Result
 from .chart import line_chart
 
@@ -42,8 +41,7 @@ def render(result: Result, console: Console) -> None:
 
 
 def header(result: Result) -> Panel:
-    s, m = result.solution, result.model
-    assert isinstance(m, LQModel)
+    s, m = result.solution, result.lq
     horizon = "infinite" if m.horizon is None else f"N = {m.horizon}"
     info = Text()
     info.append(
@@ -104,7 +102,6 @@ def cost_table(x: dict[str, Any]) -> Table:
 
 def body(result: Result, width: int = 100) -> list[RenderableType]:
     x = result.solution.extras
-    assert isinstance(result.model, LQModel)
     finite = "gains" in x
     K = np.asarray(x["gains"] if finite else x["gain"], float)
     value_key = "value_matrix" if "value_matrix" in x else "riccati"
@@ -147,7 +144,7 @@ def body(result: Result, width: int = 100) -> list[RenderableType]:
                     expand=False,
                 )
             )
-    parts.append(trajectory_chart(x["trajectory"], width, mean=bool(np.any(result.model.W))))
+    parts.append(trajectory_chart(x["trajectory"], width, mean=bool(np.any(result.lq.W))))
     return parts
 
 

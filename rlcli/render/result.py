@@ -29,14 +29,14 @@ def fmt(v: float) -> str:
 
 
 def render(result: Result, console: Console) -> None:
-    if result.model.kind == "lqr":  # matrices and trajectories, not states and actions
+    if result.model.family == "lq":  # matrices and trajectories, not states and actions
         from .lqr import render as render_lq
 
         render_lq(result, console)
         return
     console.print(header(result))
     console.print(body(result, console.width))
-    if "learning_curve" in result.solution.extras:  # a model-free learner (rlcli.learning)
+    if "learning_curve" in result.solution.extras:  # a model-free learner (rlcli.solvers.tabular)
         console.print(learning(result))
         return
     chart = convergence(result)
@@ -45,7 +45,7 @@ def render(result: Result, console: Console) -> None:
 
 
 def header(result: Result) -> Panel:
-    s, m = result.solution, result.model
+    s, m = result.solution, result.finite
     title = result.spec.name or result.spec.problem.kind
     horizon = "infinite" if m.horizon is None else f"N = {m.horizon}"
     info = Text()
@@ -58,7 +58,7 @@ def header(result: Result) -> Panel:
 
 
 def body(result: Result, width: int = 80) -> RenderableType:
-    m = result.model
+    m = result.finite
     if m.kind == "tictactoe":  # the start board(s) and the outcomes, not thousands of rows
         from .board import game_summary
 
@@ -80,7 +80,7 @@ def body(result: Result, width: int = 80) -> RenderableType:
 
 
 def value_table(result: Result) -> Table:
-    s, m = result.solution, result.model
+    s, m = result.solution, result.finite
     q = result.q_table()
     probs = s.policy_probabilities
     table = Table(title="values, policy and Q-values", title_justify="left")
@@ -102,7 +102,7 @@ def value_table(result: Result) -> Table:
 
 
 def summary(result: Result) -> RenderableType:
-    s, m = result.solution, result.model
+    s, m = result.solution, result.finite
     V = s.values
     stats = Table(title=f"summary of {m.n_states} states (full arrays: --output FILE.json or .npz)",
                   title_justify="left")
@@ -127,7 +127,7 @@ def summary(result: Result) -> RenderableType:
 
 
 def finite_horizon(result: Result) -> RenderableType:
-    s, m = result.solution, result.model
+    s, m = result.solution, result.finite
     N = m.horizon or 0
     stages = list(range(N + 1))
     if len(stages) > MAX_STAGE_COLUMNS:

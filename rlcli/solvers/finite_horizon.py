@@ -9,14 +9,15 @@ per stage, and — when the dynamics along the way are deterministic — the opt
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Literal
 
 import numpy as np
 
-from ..config import FINITE_MDP_KINDS, SolverEntry, Strict
 from ..models import FiniteMDP
-from .kernels import Bellman, Progress, greedy
-from .solution import Solution
+from ..spec import Strict
+from .base import FINITE, Progress, Solution, SolverEntry, Task
+from .evaluation import forward
+from .kernels import Bellman, greedy
 
 # Keep per-stage Q-values only while they stay small; large models report values and policy.
 MAX_STORED_Q = 5_000_000
@@ -47,44 +48,10 @@ def backward(
     return V, mu, Qs
 
 
-def forward(B: Bellman, mu: np.ndarray, V: np.ndarray) -> dict[str, Any]:
-    """The rollout of μ from p(x0): distributions per stage, and the trajectory if deterministic."""
-    model = B.model
-    N = len(mu)
-    d = np.zeros((N + 1, B.n))
-    d[0] = model.initial
-    stage_reward = np.zeros(N)
-    deterministic = np.count_nonzero(model.initial) == 1
-    for k in range(N):
-        P_mu, r_mu = B.policy_system(mu[k])
-        stage_reward[k] = (B.gamma**k) * float(d[k] @ r_mu)
-        d[k + 1] = P_mu.rmatvec(d[k])
-        d[k + 1][model.terminal] += d[k][model.terminal]  # terminal states absorb
-        support = np.flatnonzero(d[k] * B.live)
-        deterministic &= bool((np.diff(P_mu.indptr)[support] == 1).all())
-    rollout: dict[str, Any] = {
-        "expected_return": float(model.initial @ V[0]),
-        "expected_stage_rewards": stage_reward.tolist(),
-    }
-    if B.n <= 1000:
-        rollout["state_distribution"] = d.tolist()
-    if deterministic:
-        path = [int(np.flatnonzero(d[k])[0]) for k in range(N + 1)]
-        rollout["trajectory"] = {
-            "states": [model.states[x] for x in path],
-            "actions": [
-                None if mu[k][x] < 0 else model.actions[mu[k][x]] for k, x in enumerate(path[:-1])
-            ],
-        }
-    return rollout
-
-
-def solve(
-    model: FiniteMDP, config: Config, rng: np.random.Generator, progress: Progress = None
-) -> Solution:
+def solve(model: FiniteMDP, config: Config, task: Task) -> Solution:
     assert model.horizon is not None  # the registry only routes finite horizons here
     B = Bellman(model)
-    V, mu, Q = backward(B, model.horizon, model.terminal_reward, progress)
+    V, mu, Q = backward(B, model.horizon, model.terminal_reward, task.progress)
     return Solution(
         values=V,
         q_values=Q,
@@ -92,7 +59,7 @@ def solve(
         converged=True,
         iterations=model.horizon,
         error_bound=0.0,
-        extras={"rollout": forward(B, mu, V)},
+        extras={"rollout": forward(B, mu, V[0])},
         message=f"exact backward induction over {model.horizon} stages (Proposition 3.1)",
     )
 
@@ -101,7 +68,7 @@ ENTRY = SolverEntry(
     name="finite_horizon",
     config=Config,
     solve=solve,
-    kinds=FINITE_MDP_KINDS,
+    families=FINITE,
     horizons=frozenset({"finite"}),
     summary="backward induction + forward rollout, time-varying μ_k (Props. 3.1–3.2; default)",
 )

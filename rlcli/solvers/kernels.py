@@ -20,11 +20,9 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import Issue, SolverError, SpecError
+from ..errors import SolverError
 from ..models import CSR, FiniteMDP
-from .solution import Solution
-
-Progress = Callable[[int, float], None] | None
+from .base import Solution, Task
 
 # Actions whose Q-values are within this (relative) distance of the best are tied; the lowest
 # index wins. It absorbs floating-point noise so that ties in exact arithmetic stay ties.
@@ -207,6 +205,20 @@ def reaching_terminal(P_pi: CSR, terminal: np.ndarray) -> np.ndarray:
         reach = new
 
 
+def reachable(model: FiniteMDP, allowed: np.ndarray) -> np.ndarray:
+    """States reachable from the support of p(x0) using the inputs ``allowed`` ((|U|, |X|) mask)."""
+    P = model.P
+    rows = P.row_ids()
+    seen = model.initial > 0
+    while True:
+        frontier = seen[rows % model.n_states] & allowed.ravel()[rows]
+        new = seen.copy()
+        new[P.indices[frontier]] = True
+        if (new == seen).all():
+            return seen
+        seen = new
+
+
 def surely_terminating(model: FiniteMDP) -> np.ndarray:
     """States from which some policy reaches a terminal state with probability 1.
 
@@ -228,66 +240,6 @@ def surely_terminating(model: FiniteMDP) -> np.ndarray:
         if (reach == keep).all():
             return keep
         keep = reach
-
-
-def ensure_well_posed(
-    model: FiniteMDP, probabilities: np.ndarray | None, negative_ok: bool
-) -> None:
-    """Refuse γ = 1 with an infinite horizon unless the values are finite and certifiable.
-
-    Accepted: a given policy π that reaches a terminal state from everywhere (policy
-    evaluation); every policy terminating (Bertsekas & Tsitsiklis 1996, Prop. 2.2); or — for
-    solvers with ``negative_ok`` — a negative model: all rewards ≤ 0, every action that can
-    repeat forever without termination costs something (< 0), and some policy terminates
-    from every state (Bertsekas & Tsitsiklis 1991; Puterman 1994 §7.3).
-    """
-    if model.horizon is not None or model.discount < 1.0:
-        return
-    if probabilities is not None:
-        P_pi, _ = Bellman(model).stochastic_system(probabilities)
-        stuck = np.flatnonzero(~reaching_terminal(P_pi, model.terminal))
-        if len(stuck):
-            raise SpecError(
-                [
-                    Issue(
-                        ("policy",),
-                        "discount 1 with an infinite horizon needs the policy to reach a terminal state, "
-                        f"but from state '{model.states[int(stuck[0])]}' ({len(stuck)} such states) it "
-                        "never does; use a discount below 1 or a finite horizon",
-                    )
-                ]
-            )
-        return
-    trapped = avoiding_states(model)
-    if not trapped.any():
-        return
-    R = model.R[model.available]
-    negative = bool((R <= 0).all()) and bool((model.R[staying(model, trapped)] < 0).all())
-    if negative and surely_terminating(model).all():
-        if negative_ok:
-            return
-        raise SpecError(
-            [
-                Issue(
-                    ("solver", "algorithm"),
-                    "with discount 1, where some policy never terminates, only value_iteration "
-                    "certifies its answer (from V = 0, against the exact value of its greedy policy); "
-                    "use it, or a discount below 1",
-                )
-            ]
-        )
-    x = int(np.flatnonzero(trapped)[0])
-    raise SpecError(
-        [
-            Issue(
-                ("problem", "discount"),
-                "discount 1 with an infinite horizon is well posed only if every policy reaches a "
-                f"terminal state, or all rewards are ≤ 0 and repeating moves cost something; from state "
-                f"'{model.states[x]}' ({int(trapped.sum())} such states) a policy can avoid the terminal "
-                "states forever; use a discount below 1 or a finite horizon",
-            )
-        ]
-    )
 
 
 def longest_expected_time(bellman: Bellman) -> np.ndarray:
@@ -379,44 +331,17 @@ def iterate_policy(
     return V
 
 
-def initial_values(model: FiniteMDP, given: Any) -> np.ndarray:
-    """V_0 from a config's ``initial_values``: a number, a list per state, or state -> value."""
-    n = model.n_states
-    if isinstance(given, dict):
-        V = np.zeros(n)
-        for name, value in given.items():
-            if name not in model.states:
-                raise SpecError(
-                    [Issue(("solver", "initial_values", name), f"unknown state '{name}'")]
-                )
-            V[model.states.index(name)] = value
-    elif isinstance(given, list):
-        if len(given) != n:
-            raise SpecError(
-                [
-                    Issue(
-                        ("solver", "initial_values"),
-                        f"has {len(given)} values, expected one per state ({n})",
-                    )
-                ]
-            )
-        V = np.asarray(given, float)
-    else:
-        V = np.full(n, float(given))
-    V[model.terminal] = 0.0
-    return V
-
-
 def certified_sweeps(
     backup: Callable[[np.ndarray], np.ndarray],
     V: np.ndarray,
     c: Contraction,
     live: np.ndarray,
     config: Any,
-    progress: Progress,
+    task: Task,
 ) -> tuple[np.ndarray, float, int, list[Any]]:
-    """Repeat V ← backup(V) until ``certify`` bounds the error by ``config.tolerance`` or
-    ``config.max_iterations`` sweeps are done; returns (estimate, bound, sweeps, trace).
+    """Repeat V ← backup(V) until ``certify`` bounds the error by ``config.tolerance``,
+    ``config.max_iterations`` sweeps are done or ``task.stop`` says stop; returns (estimate,
+    bound, sweeps, trace).
 
     ``backup`` is any monotone γ-contraction with backup(V + c) = backup(V) + γc — the Bellman
     operator (value iteration), its soft version, or T_π (iterative policy evaluation).
@@ -427,10 +352,10 @@ def certified_sweeps(
         BV = backup(V)
         estimate, bound = certify(V, BV, c, live)
         trace.append(trace_row(k, float(np.abs(BV - V).max(initial=0.0)), bound))
-        if progress:
-            progress(k, bound)
+        if task.progress:
+            task.progress(k, bound)
         V = BV
-        if bound <= config.tolerance:
+        if bound <= config.tolerance or task.stop.reason():
             break
     return estimate, bound, k, trace
 
@@ -442,6 +367,7 @@ def finish(
     iterations: int,
     trace: list[Any],
     config: Any,
+    task: Task,
     criterion: str,
     *,
     Q: np.ndarray | None = None,
@@ -450,10 +376,10 @@ def finish(
 ) -> Solution:
     """The ``Solution`` of an iterative exact solver that stopped with V and its bound: Q of V,
     the greedy policy (unless one is given), and ``converged`` only if the bound met the
-    tolerance — otherwise the message says that ``max_iterations`` stopped it."""
+    tolerance — otherwise the message says what stopped it."""
     Q = B.q(V) if Q is None else Q
     converged = bound <= config.tolerance
-    how = "" if converged else f"stopped at max_iterations={config.max_iterations}; "
+    stopped = None if converged else stop_reason(config, task)
     return Solution(
         values=V,
         q_values=Q,
@@ -463,8 +389,19 @@ def finish(
         iterations=iterations,
         error_bound=bound,
         trace=trace,
-        message=how + criterion,
+        message=("" if stopped is None else f"{stopped}; ") + criterion,
+        interrupted=task.stop.interrupted,
     )
+
+
+def stop_reason(config: Any, task: Task) -> str:
+    """Why an anytime solver stopped before meeting its criterion, in words."""
+    why = task.stop.reason()
+    if why == "interrupted":
+        return "interrupted"
+    if why == "time_limit":
+        return f"stopped at time_limit={task.stop.time_limit:g} s"
+    return f"stopped at max_iterations={config.max_iterations}"
 
 
 def trace_row(iteration: int, residual: float, bound: float) -> dict[str, float | None]:

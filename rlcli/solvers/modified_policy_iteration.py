@@ -15,19 +15,17 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field
 
-from ..config import FINITE_MDP_KINDS, ExactConfig, SolverEntry
 from ..models import FiniteMDP
+from .base import FINITE, INFINITE, ExactConfig, Solution, SolverEntry, Task
+from .checks import initial_values
 from .kernels import (
     Bellman,
-    Progress,
     certify,
     contraction,
     evaluate_partially,
     finish,
-    initial_values,
     trace_row,
 )
-from .solution import Solution
 
 # Evaluate each policy to this fraction of the current bound: finer is wasted on a policy that
 # may still change, and on random MDPs coarser did not cost more improvement steps (measured).
@@ -43,9 +41,7 @@ class Config(ExactConfig):
     )
 
 
-def solve(
-    model: FiniteMDP, config: Config, rng: np.random.Generator, progress: Progress = None
-) -> Solution:
+def solve(model: FiniteMDP, config: Config, task: Task) -> Solution:
     B = Bellman(model)
     c = contraction(model, B)
     V = initial_values(model, config.initial_values)
@@ -56,9 +52,9 @@ def solve(
         BV, mu = B.values_and_actions(B.q(V))  # policy improvement: BV = T_μ V, μ greedy in V
         V_star, bound = certify(V, BV, c, B.live)
         trace.append(trace_row(k, float(np.abs(BV - V).max(initial=0.0)), bound))
-        if progress:
-            progress(k, bound)
-        if bound <= config.tolerance:
+        if task.progress:
+            task.progress(k, bound)
+        if bound <= config.tolerance or task.stop.reason():
             break
         stable = mu_old is not None and np.array_equal(mu, mu_old)
         if not stable:
@@ -72,7 +68,7 @@ def solve(
         V = evaluate_partially(P_mu, r_mu, BV, c, B.live, config.evaluation_sweeps, target)
         mu_old = mu
     return finish(
-        B, V_star, bound, k, trace, config, f"‖V−V*‖∞ ≤ {bound:.2g} after {k} improvements"
+        B, V_star, bound, k, trace, config, task, f"‖V−V*‖∞ ≤ {bound:.2g} after {k} improvements"
     )
 
 
@@ -80,7 +76,7 @@ ENTRY = SolverEntry(
     name="modified_policy_iteration",
     config=Config,
     solve=solve,
-    kinds=FINITE_MDP_KINDS,
-    horizons=frozenset({"infinite"}),
+    families=FINITE,
+    horizons=INFINITE,
     summary="greedy step + partial evaluation sweeps; certified like value iteration (default)",
 )

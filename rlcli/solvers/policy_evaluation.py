@@ -19,21 +19,21 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
-from ..config import FINITE_MDP_KINDS, LQ_KINDS, ExactConfig, SolverEntry
 from ..models import CSR, FiniteMDP, LQModel
+from . import lq_kernels as lq
+from .base import FINITE, LQ, ExactConfig, Solution, SolverEntry, Task
+from .checks import initial_values
+from .evaluation import linear_policy_values, stage_values
 from .kernels import (
     Bellman,
     Contraction,
-    Progress,
     certified_sweeps,
     finish,
-    initial_values,
     iterate_policy,
     rounding_of,
     solve_linear,
     trace_row,
 )
-from .solution import Solution
 
 
 class Config(ExactConfig):
@@ -45,30 +45,17 @@ class Config(ExactConfig):
     )
 
 
-def solve(
-    model: FiniteMDP | LQModel,
-    config: Config,
-    rng: np.random.Generator,
-    progress: Progress = None,
-    *,
-    probabilities: np.ndarray | None = None,
-    gains: np.ndarray | None = None,
-) -> Solution:
+def solve(model: FiniteMDP | LQModel, config: Config, task: Task) -> Solution:
+    assert task.policy is not None  # the API passes the spec's policy: π(u | x), or K for lqr
     if isinstance(model, LQModel):
-        assert gains is not None  # the API passes the spec's linear policy as K
-        return _solve_linear(model, gains)
-    assert probabilities is not None  # the API passes the spec's policy as π(u | x)
+        return _solve_linear(model, task.policy)
+    probabilities = task.policy
     B = Bellman(model)
     P_pi, r_pi = B.stochastic_system(probabilities)
     policy = np.where(B.live, probabilities.argmax(axis=1), -1)
-    gamma = model.discount
     if model.horizon is not None:
-        V = np.zeros((model.horizon + 1, B.n))
-        V[-1] = np.where(B.live, model.terminal_reward, 0.0)
-        for k in range(model.horizon - 1, -1, -1):
-            V[k] = r_pi + gamma * P_pi.matvec(V[k + 1])
         return Solution(
-            values=V,
+            values=stage_values(P_pi, r_pi, model),
             q_values=None,
             policy=np.tile(policy, (model.horizon, 1)),
             policy_probabilities=probabilities,
@@ -79,17 +66,17 @@ def solve(
         )
     c = _contraction(model, P_pi)
     if config.evaluation == "exact":
-        V, residual = solve_linear(P_pi, r_pi, gamma)
+        V, residual = solve_linear(P_pi, r_pi, model.discount)
         bound = (residual + c.rounding * float(np.abs(V).max(initial=0.0))) * (c.kappa + 1.0)
         trace, k = [trace_row(1, residual, bound)], 1
     else:
         V, bound, k, trace = certified_sweeps(
-            lambda V: iterate_policy(P_pi, r_pi, gamma, V, 1),
+            lambda V: iterate_policy(P_pi, r_pi, model.discount, V, 1),
             initial_values(model, config.initial_values),
             c,
             B.live,
             config,
-            progress,
+            task,
         )
     return finish(
         B,
@@ -98,6 +85,7 @@ def solve(
         k,
         trace,
         config,
+        task,
         f"‖V−V^π‖∞ ≤ {bound:.2g} ({config.evaluation} evaluation)",
         policy=policy,
         policy_probabilities=probabilities,
@@ -106,15 +94,12 @@ def solve(
 
 def _solve_linear(model: LQModel, K: np.ndarray) -> Solution:
     """P^K of u = −K_kx — Lyapunov equation (3.80), or its recursion — and the optimum beside it."""
-    from . import lq_kernels as lq
-
+    P, residual = linear_policy_values(model, K)
     if model.horizon is None:
-        P, residual = lq.lyapunov(model, K)
         P_opt, K_opt, _ = lq.dare(model)
         steps = lq.TRAJECTORY_STEPS
         how = f"Lyapunov equation (3.80), relative residual {residual:.1e}"
     else:
-        P, residual = lq.evaluation_recursion(model, K), 0.0
         K_opt, P_opt = lq.riccati_recursion(model)
         steps, how = model.horizon, f"exact recursion over {model.horizon} stages"
     extras = lq.report(model, K, P, steps, value_key="value_matrix")
@@ -151,7 +136,7 @@ ENTRY = SolverEntry(
     name="policy_evaluation",
     config=Config,
     solve=solve,
-    kinds=FINITE_MDP_KINDS | LQ_KINDS,
+    families=FINITE | LQ,
     horizons=frozenset({"infinite", "finite"}),
     needs_policy=True,
     summary="V^π of the spec's policy: exact sparse solve (3.65) or sweeps (3.66)",

@@ -13,20 +13,18 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
-from ..config import FINITE_MDP_KINDS, ExactConfig, SolverEntry
 from ..models import FiniteMDP
+from .base import FINITE, INFINITE, ExactConfig, Solution, SolverEntry, Task
+from .checks import initial_values
 from .kernels import (
     Bellman,
-    Progress,
     certify,
     contraction,
     finish,
-    initial_values,
     iterate_policy,
     solve_linear,
     trace_row,
 )
-from .solution import Solution
 
 IMPROVEMENT_TOLERANCE = 1e-12  # relative; smaller gains are rounding noise, not improvements
 
@@ -62,9 +60,7 @@ def evaluate(
     return V, max_sweeps
 
 
-def solve(
-    model: FiniteMDP, config: Config, rng: np.random.Generator, progress: Progress = None
-) -> Solution:
+def solve(model: FiniteMDP, config: Config, task: Task) -> Solution:
     B = Bellman(model)
     c = contraction(model, B)
     exact = config.evaluation == "exact"
@@ -78,8 +74,10 @@ def solve(
         BV, Q = B.backup(V)
         V_star, bound = certify(V, BV, c, B.live)
         trace.append(trace_row(k, float(np.abs(BV - V).max(initial=0.0)), bound))
-        if progress:
-            progress(k, bound)
+        if task.progress:
+            task.progress(k, bound)
+        if task.stop.reason():
+            break
         current = np.where(B.live, Q[mu, np.arange(B.n)], 0.0)  # terminal Q-values are -inf
         gain = Q.max(axis=0) - current
         better = B.live & (gain > IMPROVEMENT_TOLERANCE * np.maximum(1.0, np.abs(current)))
@@ -96,6 +94,7 @@ def solve(
         k,
         trace,
         config,
+        task,
         f"policy stable, ‖V−V*‖∞ ≤ {bound:.2g} after {k} improvements ({detail})",
     )
 
@@ -104,7 +103,7 @@ ENTRY = SolverEntry(
     name="policy_iteration",
     config=Config,
     solve=solve,
-    kinds=FINITE_MDP_KINDS,
-    horizons=frozenset({"infinite"}),
+    families=FINITE,
+    horizons=INFINITE,
     summary="evaluate (exact sparse solve or sweeps) and improve until stable (Algorithm 2)",
 )

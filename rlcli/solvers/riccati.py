@@ -30,10 +30,10 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field
 
-from ..config import LQ_KINDS, SolverEntry, Strict
 from ..models import LQModel
+from ..spec import Strict
 from . import lq_kernels as lq
-from .solution import Solution
+from .base import LQ, Solution, SolverEntry, Task
 
 
 class Config(Strict):
@@ -47,9 +47,7 @@ class Config(Strict):
     )
 
 
-def solve(
-    model: LQModel, config: Config, rng: np.random.Generator, progress: lq.Progress = None
-) -> Solution:
+def solve(model: LQModel, config: Config, task: Task) -> Solution:
     if model.horizon is None:
         P, K, residual = lq.dare(model)
         extras = lq.report(model, K, P, config.trajectory_steps)
@@ -70,7 +68,7 @@ def solve(
             f"{residual:.1e}; {loop}",
         )
     N = model.horizon
-    K, P = lq.riccati_recursion(model, progress)
+    K, P = lq.riccati_recursion(model, task.progress)
     extras = lq.report(model, K, P, N)
     stationary = lq.stationary_if_any(model)
     extras["stationary_gain"] = None if stationary is None else stationary[1].tolist()
@@ -92,7 +90,7 @@ ENTRY = SolverEntry(
     name="riccati",
     config=Config,
     solve=solve,
-    kinds=LQ_KINDS,
+    families=LQ,
     horizons=frozenset({"infinite", "finite"}),
     summary="LQR: Riccati recursion (3.101)–(3.102) + forward pass (3.103), or the stabilizing "
     "DARE solution; certainty-equivalent with noise (default for lqr)",

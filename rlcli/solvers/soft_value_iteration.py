@@ -15,10 +15,11 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field
 
-from ..config import FINITE_MDP_KINDS, ExactConfig, Real, SolverEntry
 from ..models import FiniteMDP
-from .kernels import Bellman, Progress, certified_sweeps, contraction, finish, initial_values
-from .solution import Solution
+from ..spec import Real
+from .base import FINITE, INFINITE, ExactConfig, Solution, SolverEntry, Task
+from .checks import initial_values
+from .kernels import Bellman, certified_sweeps, contraction, finish
 
 
 class Config(ExactConfig):
@@ -49,15 +50,13 @@ def softmax_policy(B: Bellman, Q: np.ndarray, beta: float) -> np.ndarray:
     return (weights / np.where(totals > 0, totals, 1.0)).T
 
 
-def solve(
-    model: FiniteMDP, config: Config, rng: np.random.Generator, progress: Progress = None
-) -> Solution:
+def solve(model: FiniteMDP, config: Config, task: Task) -> Solution:
     B = Bellman(model)
     c = contraction(model, B)
     beta = config.temperature
     V = initial_values(model, config.initial_values)
     V_star, bound, k, trace = certified_sweeps(
-        lambda V: soft_values(B, B.q(V), beta), V, c, B.live, config, progress
+        lambda V: soft_values(B, B.q(V), beta), V, c, B.live, config, task
     )
     Q = B.q(V_star)
     probs = softmax_policy(B, Q, beta)
@@ -69,6 +68,7 @@ def solve(
         k,
         trace,
         config,
+        task,
         f"‖V−V*_soft‖∞ ≤ {bound:.2g} after {k} soft sweeps (β = {beta:g})",
         Q=Q,
         policy=policy,
@@ -80,7 +80,7 @@ ENTRY = SolverEntry(
     name="soft_value_iteration",
     config=Config,
     solve=solve,
-    kinds=FINITE_MDP_KINDS,
-    horizons=frozenset({"infinite"}),
+    families=FINITE,
+    horizons=INFINITE,
     summary="max-entropy backups with temperature β; softmax policy out ((A.28)–(A.30))",
 )

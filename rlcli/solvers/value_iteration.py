@@ -16,21 +16,19 @@ from typing import Literal
 
 import numpy as np
 
-from ..config import FINITE_MDP_KINDS, ExactConfig, SolverEntry
 from ..models import FiniteMDP
+from .base import FINITE, INFINITE, ExactConfig, Solution, SolverEntry, Task
+from .checks import initial_values
 from .kernels import (
     Bellman,
-    Progress,
     certified_sweeps,
     contraction,
     finish,
     greedy,
-    initial_values,
     reaching_terminal,
     solve_linear,
     trace_row,
 )
-from .solution import Solution
 
 
 class Config(ExactConfig):
@@ -39,21 +37,21 @@ class Config(ExactConfig):
     algorithm: Literal["value_iteration"]
 
 
-def solve(
-    model: FiniteMDP, config: Config, rng: np.random.Generator, progress: Progress = None
-) -> Solution:
+def solve(model: FiniteMDP, config: Config, task: Task) -> Solution:
     B = Bellman(model)
     c = contraction(model, B)
     if c.negative:
-        return solve_negative(model, B, config, progress)
+        return solve_negative(model, B, config, task)
     V = initial_values(model, config.initial_values)
     V_star, bound, k, trace = certified_sweeps(
-        lambda V: B.backup(V)[0], V, c, B.live, config, progress
+        lambda V: B.backup(V)[0], V, c, B.live, config, task
     )
-    return finish(B, V_star, bound, k, trace, config, f"‖V−V*‖∞ ≤ {bound:.2g} after {k} sweeps")
+    return finish(
+        B, V_star, bound, k, trace, config, task, f"‖V−V*‖∞ ≤ {bound:.2g} after {k} sweeps"
+    )
 
 
-def solve_negative(model: FiniteMDP, B: Bellman, config: Config, progress: Progress) -> Solution:
+def solve_negative(model: FiniteMDP, B: Bellman, config: Config, task: Task) -> Solution:
     """γ = 1 with all rewards ≤ 0 and some policy that never terminates (e.g. Cliff Walking).
 
     From V_0 = 0 the iterates V_k are the k-stage optimal values, which decrease to V* and stay
@@ -75,9 +73,9 @@ def solve_negative(model: FiniteMDP, B: Bellman, config: Config, progress: Progr
                 V_mu, _ = solve_linear(P_mu, r_mu, 1.0)
                 bound = max(float((V - V_mu).max(initial=0.0)), 0.0)
         trace.append(trace_row(k, residual, bound))
-        if progress:
-            progress(k, bound)
-        if bound <= config.tolerance:
+        if task.progress:
+            task.progress(k, bound)
+        if bound <= config.tolerance or task.stop.reason():
             break
     return finish(
         B,
@@ -86,6 +84,7 @@ def solve_negative(model: FiniteMDP, B: Bellman, config: Config, progress: Progr
         k,
         trace,
         config,
+        task,
         f"‖V−V*‖∞ ≤ {bound:.2g} after {k} sweeps (undiscounted: V_k ≥ V* ≥ V^μ)",
     )
 
@@ -94,8 +93,8 @@ ENTRY = SolverEntry(
     name="value_iteration",
     config=Config,
     solve=solve,
-    kinds=FINITE_MDP_KINDS,
-    horizons=frozenset({"infinite"}),
+    families=FINITE,
+    horizons=INFINITE,
     summary="Bellman backups until ‖V−V*‖∞ ≤ tolerance is certified (Algorithm 1)",
     negative_models=True,
 )

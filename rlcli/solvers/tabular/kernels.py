@@ -1,7 +1,7 @@
 """Compiled inner loops of the model-free learners: episodes of temporal-difference and Monte
 Carlo learning on a ``FiniteMDP`` used as a simulator.
 
-Only the learners' ``solve`` functions import this module (through ``rlcli.learning``), so the
+Only the learners' ``solve`` functions import this module (through ``rlcli.solvers.tabular.driver``), so the
 CLI's start-up never pays for numba. Every function here is plain Python that numba compiles
 (``@njit(cache=True)``: once per machine, then loaded from ``__pycache__``); without numba the
 same code runs uncompiled, slowly but with identical results.
@@ -9,11 +9,11 @@ same code runs uncompiled, slowly but with identical results.
 Randomness. The kernels draw from a ``numpy.random.Generator`` passed in, through its
 ``random()`` (numba calls the generator's own bit generator, so compiled and uncompiled code
 see the same stream and leave the generator in the same state). Each seed has its own
-generator, spawned from the run's generator (``rlcli.learning``).
+generator, spawned from the run's generator (``rlcli.solvers.tabular.driver``).
 
 Layout. Q tables here are (|X|, |U|) — one contiguous row per state, which the per-step argmax
 scans — and the driver transposes them to the kernels' action-major (|U|, |X|) at the end.
-Transitions come from ``rlcli.simulation.Sampler``'s cumulative outcome table: row
+Transitions come from ``rlcli.sampler.Sampler``'s cumulative outcome table: row
 ``u*|X| + x`` holds keys ``row + F(outcome)``, so the first key above ``row + U[0, 1)`` is the
 sampled outcome, exactly as ``Sampler.step`` draws it.
 """
@@ -73,7 +73,7 @@ def step_size(s, count, k, total):
 
 @njit(cache=True, inline="always")
 def sample_initial(rng, cdf):
-    """x0 ~ p(x0), as ``rlcli.simulation.sample_initial`` draws it."""
+    """x0 ~ p(x0), as ``rlcli.sampler.sample_initial`` draws it."""
     i = np.searchsorted(cdf, rng.random() * cdf[-1], side="right")
     return min(i, len(cdf) - 1)
 

@@ -12,13 +12,8 @@ from __future__ import annotations
 
 from typing import Literal
 
-import numpy as np
-
-from ..config import FINITE_MDP_KINDS, SolverEntry
-from ..learning import ControlConfig, Method, learn
-from ..models import FiniteMDP
-from .kernels import Progress
-from .solution import Solution
+from .driver import Rule, learner
+from .settings import ControlConfig
 
 
 class Config(ControlConfig):
@@ -27,20 +22,9 @@ class Config(ControlConfig):
     algorithm: Literal["double_q_learning"]
 
 
-def solve(
-    model: FiniteMDP, config: Config, rng: np.random.Generator, progress: Progress = None
-) -> Solution:
-    from .td_kernels import DOUBLE_Q
-
-    return learn(model, config, rng, progress, Method("td", DOUBLE_Q))
-
-
-ENTRY = SolverEntry(
-    name="double_q_learning",
-    config=Config,
-    solve=solve,
-    kinds=FINITE_MDP_KINDS,
-    horizons=frozenset({"infinite"}),
-    negative_models=True,
-    summary="two Q tables, one picks argmax, the other values it: no maximization bias",
+ENTRY = learner(
+    "double_q_learning",
+    Config,
+    Rule("td", "double_q"),
+    "two Q tables, one picks argmax, the other values it: no maximization bias",
 )

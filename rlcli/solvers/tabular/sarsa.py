@@ -12,13 +12,8 @@ from __future__ import annotations
 
 from typing import Literal
 
-import numpy as np
-
-from ..config import FINITE_MDP_KINDS, SolverEntry
-from ..learning import ControlConfig, Method, learn
-from ..models import FiniteMDP
-from .kernels import Progress
-from .solution import Solution
+from .driver import Rule, learner
+from .settings import ControlConfig
 
 
 class Config(ControlConfig):
@@ -27,20 +22,9 @@ class Config(ControlConfig):
     algorithm: Literal["sarsa"]
 
 
-def solve(
-    model: FiniteMDP, config: Config, rng: np.random.Generator, progress: Progress = None
-) -> Solution:
-    from .td_kernels import SARSA
-
-    return learn(model, config, rng, progress, Method("td", SARSA))
-
-
-ENTRY = SolverEntry(
-    name="sarsa",
-    config=Config,
-    solve=solve,
-    kinds=FINITE_MDP_KINDS,
-    horizons=frozenset({"infinite"}),
-    negative_models=True,
-    summary="on-policy TD control, Q += α[r + γ Q(x',u') − Q] (3.116)",
+ENTRY = learner(
+    "sarsa",
+    Config,
+    Rule("td", "sarsa"),
+    "on-policy TD control, Q += α[r + γ Q(x',u') − Q] (3.116)",
 )

@@ -13,13 +13,8 @@ from __future__ import annotations
 
 from typing import Literal
 
-import numpy as np
-
-from ..config import FINITE_MDP_KINDS, SolverEntry
-from ..learning import ControlConfig, Method, learn
-from ..models import FiniteMDP
-from .kernels import Progress
-from .solution import Solution
+from .driver import Rule, learner
+from .settings import ControlConfig
 
 
 class Config(ControlConfig):
@@ -28,20 +23,9 @@ class Config(ControlConfig):
     algorithm: Literal["q_learning"]
 
 
-def solve(
-    model: FiniteMDP, config: Config, rng: np.random.Generator, progress: Progress = None
-) -> Solution:
-    from .td_kernels import Q_LEARNING
-
-    return learn(model, config, rng, progress, Method("td", Q_LEARNING))
-
-
-ENTRY = SolverEntry(
-    name="q_learning",
-    config=Config,
-    solve=solve,
-    kinds=FINITE_MDP_KINDS,
-    horizons=frozenset({"infinite"}),
-    negative_models=True,
-    summary="off-policy TD control, Q += α[r + γ max Q(x',·) − Q] (3.120)",
+ENTRY = learner(
+    "q_learning",
+    Config,
+    Rule("td", "q_learning"),
+    "off-policy TD control, Q += α[r + γ max Q(x',·) − Q] (3.120)",
 )

@@ -18,14 +18,11 @@ from __future__ import annotations
 
 from typing import Literal
 
-import numpy as np
 from pydantic import Field
 
-from ..config import FINITE_MDP_KINDS, SolverEntry
-from ..learning import ControlConfig, LearnerConfig, Method, RateSchedule, VisitsSchedule, learn
-from ..models import FiniteMDP
-from .kernels import Progress
-from .solution import Solution
+from ...schedules import RateSchedule, VisitsSchedule
+from .driver import Rule, learner
+from .settings import ControlConfig, LearnerConfig
 
 _VISITS = VisitsSchedule.model_validate({"kind": "visits"})
 _ALPHA = "Step size α ∈ (0, 1] or a schedule; default {kind: visits}, the running mean (3.113)."
@@ -45,38 +42,15 @@ class PredictionConfig(LearnerConfig):
     alpha: RateSchedule = Field(_VISITS, description=_ALPHA)
 
 
-def solve(
-    model: FiniteMDP, config: Config, rng: np.random.Generator, progress: Progress = None
-) -> Solution:
-    return learn(model, config, rng, progress, Method("mc"))
-
-
-def solve_prediction(
-    model: FiniteMDP,
-    config: PredictionConfig,
-    rng: np.random.Generator,
-    progress: Progress = None,
-    *,
-    probabilities: np.ndarray,
-) -> Solution:
-    return learn(model, config, rng, progress, Method("mc"), probabilities=probabilities)
-
-
-ENTRY = SolverEntry(
-    name="monte_carlo",
-    config=Config,
-    solve=solve,
-    kinds=FINITE_MDP_KINDS,
-    horizons=frozenset({"infinite"}),
-    negative_models=True,
-    summary="every-visit Monte Carlo control: Q ← mean of the returns (3.111)–(3.113)",
+ENTRY = learner(
+    "monte_carlo",
+    Config,
+    Rule("mc"),
+    "every-visit Monte Carlo control: Q ← mean of the returns (3.111)–(3.113)",
 )
-PREDICTION_ENTRY = SolverEntry(
-    name="monte_carlo_prediction",
-    config=PredictionConfig,
-    solve=solve_prediction,
-    kinds=FINITE_MDP_KINDS,
-    horizons=frozenset({"infinite"}),
-    needs_policy=True,
-    summary="every-visit Monte Carlo estimate of V^π and Q^π of the spec's policy",
+PREDICTION_ENTRY = learner(
+    "monte_carlo_prediction",
+    PredictionConfig,
+    Rule("mc", predicts=True),
+    "every-visit Monte Carlo estimate of V^π and Q^π of the spec's policy",
 )
