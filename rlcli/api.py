@@ -96,7 +96,8 @@ def with_default_solver(data: dict[str, Any]) -> dict[str, Any]:
     if solver is None:
         solver = {}
     if isinstance(solver, dict) and "algorithm" not in solver:
-        problem = data.get("problem") if isinstance(data.get("problem"), dict) else {}
+        given = data.get("problem")
+        problem: dict[str, Any] = given if isinstance(given, dict) else {}
         kind = problem.get("kind")
         family = PROBLEMS[kind].family if isinstance(kind, str) and kind in PROBLEMS else None
         algorithm = default_algorithm(
@@ -115,12 +116,9 @@ def schema_model() -> type[BaseModel]:
 
     kinds = tuple(kind.spec for kind in PROBLEMS.values())
     configs = tuple(entry.config for entry in SOLVERS.values())
-    return create_model(
-        "RunSpec",
-        __base__=RunSpec,
-        problem=(Annotated[Union[kinds], Field(discriminator="kind")], ...),  # noqa: UP007
-        solver=(Annotated[Union[configs], Field(discriminator="algorithm")] | None, None),  # noqa: UP007
-    )
+    problem: Any = Annotated[Union[kinds], Field(discriminator="kind")]  # noqa: UP007
+    solver: Any = Annotated[Union[configs], Field(discriminator="algorithm")] | None  # noqa: UP007
+    return create_model("RunSpec", __base__=RunSpec, problem=(problem, ...), solver=(solver, None))
 
 
 def _section(
@@ -165,7 +163,8 @@ def _copy(data: Any) -> Any:
 
 def _replace_solver(data: dict[str, Any], source: Source, algorithm: str) -> None:
     """``--solver ALG``: a new algorithm keeps only the spec's solver keys it also accepts."""
-    old = data.get("solver") if isinstance(data.get("solver"), dict) else {}
+    given = data.get("solver")
+    old: dict[str, Any] = given if isinstance(given, dict) else {}
     entry = SOLVERS.get(algorithm)
     keep = {k: v for k, v in old.items() if entry is not None and k in entry.config.model_fields}
     data["solver"] = {**keep, "algorithm": algorithm}
@@ -288,7 +287,8 @@ def _checked(loaded: Loaded, model: FiniteMDP) -> Prepared:
         raise SpecError([Issue(("solver", "initial_values"),
             "with discount 1 on this problem value iteration starts from V = 0 (its "
             "certificate needs that upper bound); remove initial_values")])
-    return Prepared(loaded, model, policy, None if policy is None else f"spec:{spec.policy.kind}")
+    source = None if spec.policy is None else f"spec:{spec.policy.kind}"
+    return Prepared(loaded, model, policy, source)
 
 
 def _simulated(loaded: Loaded, model: FiniteMDP, policy_file: str | Path | None) -> Prepared:
@@ -308,7 +308,8 @@ def _simulated(loaded: Loaded, model: FiniteMDP, policy_file: str | Path | None)
     else:
         spec_pi = _spec_policy(loaded, model)
         pi = policies.uniform(model) if spec_pi is None else spec_pi
-        source = "uniform" if spec_pi is None else f"spec:{loaded.spec.policy.kind}"
+        given = loaded.spec.policy
+        source = "uniform" if given is None else f"spec:{given.kind}"
     # γ = 1: the returns are finite only if π terminates — the check policy evaluation uses.
     ensure_well_posed(model, pi, negative_ok=False)
     return Prepared(loaded, model, pi, source)

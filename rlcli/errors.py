@@ -61,7 +61,7 @@ def format_issue(issue: Issue, location: str = "") -> str:
     return ": ".join([*parts, issue.message])
 
 
-def did_you_mean(name: str, choices: Any) -> str:
+def did_you_mean(name: object, choices: Any) -> str:
     """`` did you mean 'x'?`` when a close name exists, else an empty string."""
     close = difflib.get_close_matches(str(name), [str(c) for c in choices], n=1, cutoff=0.6)
     return f"; did you mean '{close[0]}'?" if close else ""

@@ -86,7 +86,8 @@ class _Builder:
             if isinstance(node, yaml.MappingNode):
                 return self._mapping(node, path)
             return [self.build(item, (*path, i)) for i, item in enumerate(node.value)]
-        if node.tag == _STR_TAG and node.style is None and _FLOAT_12.fullmatch(node.value):
+        if (node.tag == _STR_TAG and isinstance(node, yaml.ScalarNode) and node.style is None
+                and _FLOAT_12.fullmatch(node.value)):
             return float(node.value)
         return self.loader.construct_object(node, deep=True)
 

@@ -108,24 +108,24 @@ class CSR:
                 )
                 blocks.append((a, b, view))
             self._cache[key] = blocks
-        return self._cache[key]  # type: ignore[no-any-return]
+        blocks_: list[tuple[int, int, Any]] = self._cache[key]
+        return blocks_
 
     def matvec(self, v: np.ndarray) -> np.ndarray:
         """``P @ v``."""
         pool = _pool() if self.nnz >= PARALLEL_NNZ else None
         if pool is not None:
             executor, workers = pool
-            out = np.empty(self.shape[0])
-            blocks = self.row_blocks(workers)
+            result = np.empty(self.shape[0])
 
-            def product(block: tuple[int, int, Any]) -> None:
+            def rows(block: tuple[int, int, Any]) -> None:
                 a, b, view = block
-                out[a:b] = view @ v
+                result[a:b] = view @ v
 
-            list(executor.map(product, blocks))
-            return out
+            list(executor.map(rows, self.row_blocks(workers)))
+            return result
         if self.use_scipy():
-            return self.scipy() @ v  # type: ignore[no-any-return]
+            return np.asarray(self.scipy() @ v)
         out = np.bincount(
             self.row_ids(), weights=self.data * v[self.indices], minlength=self.shape[0]
         )
@@ -134,7 +134,7 @@ class CSR:
     def rmatvec(self, v: np.ndarray) -> np.ndarray:
         """``Pᵀ @ v`` (pushes a distribution forward one step)."""
         if self.use_scipy():
-            return self.scipy().T @ v  # type: ignore[no-any-return]
+            return np.asarray(self.scipy().T @ v)
         out = np.bincount(
             self.indices, weights=self.data * v[self.row_ids()], minlength=self.shape[1]
         )

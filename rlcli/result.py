@@ -152,7 +152,6 @@ class Result:
         if path.suffix == ".npz" and self.model.family == "lq":
             data = self._lq_npz()
         elif path.suffix == ".npz":
-            buffer = io.BytesIO()
             m = self.finite
             arrays = {"values": self.solution.values, "policy": self.solution.policy}
             if not isinstance(m.states, NumberedNames):  # numbered names: "0".."n-1"
@@ -165,8 +164,7 @@ class Result:
             if self.solution.policy_probabilities is not None:
                 arrays["policy_probabilities"] = self.solution.policy_probabilities
             meta = {**self._header(), **self._summary()}  # the JSON result without its arrays
-            np.savez_compressed(buffer, meta=np.array(json.dumps(meta)), **arrays)
-            data = buffer.getvalue()
+            data = _npz(meta, arrays)
         else:
             data = (self.to_json() + "\n").encode("utf-8")
         atomic_write(path, data)
@@ -189,14 +187,20 @@ class Result:
             )
             if k in fields
         ]
-        arrays = {k: np.asarray(fields[k], float) for k in big if k != "trajectory"}
+        arrays: dict[str, np.ndarray] = {
+            k: np.asarray(fields[k], float) for k in big if k != "trajectory"
+        }
         if "trajectory" in fields:
             arrays["trajectory_states"] = np.asarray(fields["trajectory"]["states"], float)
             arrays["trajectory_inputs"] = np.asarray(fields["trajectory"]["inputs"], float)
-        meta = {k: v for k, v in fields.items() if k not in big}
-        buffer = io.BytesIO()
-        np.savez_compressed(buffer, meta=np.array(json.dumps(meta)), **arrays)
-        return buffer.getvalue()
+        return _npz({k: v for k, v in fields.items() if k not in big}, arrays)
+
+
+def _npz(meta: dict[str, Any], arrays: dict[str, np.ndarray]) -> bytes:
+    """A compressed ``.npz``: the arrays, and the other JSON fields as the string ``meta``."""
+    buffer = io.BytesIO()
+    np.savez_compressed(buffer, allow_pickle=False, meta=np.array(json.dumps(meta)), **arrays)
+    return buffer.getvalue()
 
 
 def json_lines(data: dict[str, Any]) -> str:

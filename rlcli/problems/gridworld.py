@@ -60,7 +60,7 @@ class GridworldProblem(FiniteProblem):
     success_rate: Annotated[Real, Field(gt=0.0, le=1.0)] = Field(
         1.0, description="P(move as intended); the rest split between the perpendicular moves."
     )
-    rewards: GridRewards = Field(default_factory=GridRewards)
+    rewards: GridRewards = Field(default_factory=lambda: GridRewards.model_validate({}))
     discount: Discount = 0.99
 
     @model_validator(mode="before")

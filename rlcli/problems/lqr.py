@@ -113,22 +113,23 @@ def read_matrix(
     first = value[0]
     if stages and isinstance(first, list) and first and isinstance(first[0], list):
         hint = " (a time-varying list holds matrices, not lists of matrices)"
-        mats = [
+        read = [
             read_matrix(M, (*path, k), issues, stages=False, nested_hint=hint)
             for k, M in enumerate(value)
         ]
-        if any(M is None for M in mats):
+        mats = [M for M in read if M is not None]
+        if len(mats) < len(read):
             return None
-        shapes = {M.shape for M in mats}  # type: ignore[union-attr]
+        shapes = {M.shape for M in mats}
         if len(shapes) > 1:
-            k = next(k for k, M in enumerate(mats) if M.shape != mats[0].shape)  # type: ignore[union-attr]
+            k = next(k for k, M in enumerate(mats) if M.shape != mats[0].shape)
             issues.add(
                 (*path, k),
-                f"is {_shape(mats[k])} but the first matrix is "  # type: ignore[arg-type]
+                f"is {_shape(mats[k])} but the first matrix is "
                 f"{_shape(mats[0])}; every stage's matrix has the same shape",
-            )  # type: ignore[arg-type]
+            )
             return None
-        return np.stack(mats)  # type: ignore[arg-type]
+        return np.stack(mats)
     plain = _plain_matrix(value)
     if plain is not None:
         return plain

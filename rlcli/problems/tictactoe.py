@@ -58,7 +58,7 @@ class TictactoeProblem(FiniteProblem):
     epsilon: Annotated[Real, Field(ge=0.0, le=1.0)] = Field(
         0.1, description="For epsilon_minimax: the probability of a uniformly random move."
     )
-    rewards: TictactoeRewards = Field(default_factory=TictactoeRewards)
+    rewards: TictactoeRewards = Field(default_factory=lambda: TictactoeRewards.model_validate({}))
     discount: Discount = 1.0
 
 

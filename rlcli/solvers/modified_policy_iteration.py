@@ -15,7 +15,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field
 
-from ..models import FiniteMDP
+from ..models import CSR, FiniteMDP
 from .base import FINITE, INFINITE, ExactConfig, Solution, SolverEntry, Task
 from .checks import initial_values
 from .kernels import (
@@ -45,9 +45,10 @@ def solve(model: FiniteMDP, config: Config, task: Task) -> Solution:
     B = Bellman(model)
     c = contraction(model, B)
     V = initial_values(model, config.initial_values)
-    trace: list[dict[str, float]] = []
+    trace: list[dict[str, float | None]] = []
     bound = np.inf
-    mu_old, P_mu, r_mu = None, None, None
+    mu_old: np.ndarray | None = None
+    system: tuple[CSR, np.ndarray] | None = None  # (P^μ, r^μ), rebuilt when μ changes
     for k in range(1, config.max_iterations + 1):
         BV, mu = B.values_and_actions(B.q(V))  # policy improvement: BV = T_μ V, μ greedy in V
         V_star, bound = certify(V, BV, c, B.live)
@@ -57,15 +58,15 @@ def solve(model: FiniteMDP, config: Config, task: Task) -> Solution:
         if bound <= config.tolerance or task.stop.reason():
             break
         stable = mu_old is not None and np.array_equal(mu, mu_old)
-        if not stable:
-            P_mu, r_mu = B.policy_system(mu)
+        if system is None or not stable:
+            system = B.policy_system(mu)
         # A policy that survived an improvement is likely optimal: evaluate it to the tolerance.
         target = (
             config.tolerance / 4
             if stable
             else max(config.tolerance / 4, EVALUATION_PRECISION * bound)
         )
-        V = evaluate_partially(P_mu, r_mu, BV, c, B.live, config.evaluation_sweeps, target)
+        V = evaluate_partially(*system, BV, c, B.live, config.evaluation_sweeps, target)
         mu_old = mu
     return finish(
         B, V_star, bound, k, trace, config, task, f"‖V−V*‖∞ ≤ {bound:.2g} after {k} improvements"
