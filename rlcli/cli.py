@@ -57,8 +57,11 @@ def _guard() -> Iterator[None]:
     """Map rlcli's errors to exit codes (2 invalid input, 1 failure); unexpected ones too."""
     try:
         yield
-    except (typer.Exit, typer.Abort, KeyboardInterrupt):
+    except (typer.Exit, typer.Abort):
         raise
+    except KeyboardInterrupt:
+        _stderr("interrupted")
+        raise typer.Exit(130) from None
     except Exception as exc:
         raise typer.Exit(_report(exc)) from None
 
@@ -126,14 +129,74 @@ SetOption = Annotated[
 ]
 
 
+@contextmanager
+def _interruptible() -> Iterator[Any]:
+    """SIGINT / SIGTERM ask the running solver to stop at its next safe point (it returns the
+    answer so far); a second one stops at once (``KeyboardInterrupt``, exit code 130)."""
+    import signal
+
+    from .solvers.base import StopSignal
+
+    stop = StopSignal()
+    previous = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+
+    def handler(signum: int, frame: Any) -> None:
+        if stop.interrupted:
+            raise KeyboardInterrupt
+        stop.interrupted = True
+        _stderr("interrupted: stopping at the next safe point (again to stop at once)")
+
+    try:
+        for sig in previous:
+            signal.signal(sig, handler)
+    except ValueError:  # not the main thread (e.g. under a test runner's worker): no handlers
+        previous = {}
+    try:
+        yield stop
+    finally:
+        for sig, old in previous.items():
+            signal.signal(sig, old)
+
+
+def _outputs(specs: list[Path], output: Path | None) -> list[Path | None]:
+    """Where each spec's result goes: ``--output FILE`` for one spec; for several, ``--output
+    DIR`` gets one ``<spec name>.json`` per spec (made if missing)."""
+    if output is None:
+        return [None] * len(specs)
+    if len(specs) == 1 and not output.is_dir():
+        return [output]
+    from .errors import Issue, SpecError
+
+    if output.exists() and not output.is_dir():
+        raise SpecError([Issue((), f"--output {output}: with several specs --output is a "
+                                   "directory (one JSON result per spec), not a file")])
+    paths = [output / f"{spec.stem}.json" for spec in specs]
+    clash = [str(p) for p in paths if paths.count(p) > 1]
+    if clash:
+        raise SpecError([Issue((), f"--output {output}: two specs would write {clash[0]}; "
+                                   "give them different file names")])
+    output.mkdir(parents=True, exist_ok=True)
+    return paths
+
+
 @app.command()
 def solve(
-    spec: SpecArg,
+    specs: Annotated[
+        list[Path],
+        typer.Argument(help="The YAML spec file(s); several share one start-up.",
+                       show_default=False),
+    ],
     solver: Annotated[
         str | None, typer.Option("--solver", help="Replace solver.algorithm.")
     ] = None,
     set_: SetOption = None,
     seed: Annotated[int | None, typer.Option(help="Replace the spec's seed.")] = None,
+    time_limit: Annotated[
+        float | None,
+        typer.Option("--time-limit", metavar="SECONDS", min=0.0,
+                     help="Stop an iterative solver or learner here with the result so far "
+                          "(exit code 3); replaces solver.time_limit."),
+    ] = None,
     json_: Annotated[
         bool, typer.Option("--json", help="Print the JSON result instead of tables.")
     ] = False,
@@ -142,35 +205,75 @@ def solve(
         typer.Option(
             "--output",
             "-o",
-            help="Write the result to FILE (.json, or .npz for large arrays), atomically.",
+            help="Write the result to FILE (.json, or .npz for large arrays), atomically; "
+                 "with several specs, to DIR/<spec>.json.",
         ),
     ] = None,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No tables, no progress.")] = False,
 ) -> None:
-    """Solve a spec and show (or write) the values, policy and convergence."""
+    """Solve specs and show (or write) the values, policy and convergence.
+
+    With several specs each result is shown under its spec's name (--json prints a JSON list),
+    and the exit code is the highest of theirs. Ctrl-C stops the running solver at its next
+    safe point: its result so far is shown and written, with "interrupted": true (exit 130).
+    """
+    worst = 0
     with _guard():
-        from .api import solve as api_solve
+        targets = _outputs(specs, output)
+    results: list[str] = []
+    with _interruptible() as stop:
+        for path, target in zip(specs, targets, strict=True):
+            code, text = _solve_one(path, target, solver, set_ or [], seed, time_limit, stop,
+                                    json_, quiet, many=len(specs) > 1)
+            worst = max(worst, code)
+            if text is not None:
+                results.append(text)
+            if stop.interrupted:
+                break
+    if json_ and len(specs) > 1:
+        sys.stdout.write("[\n" + ",\n".join(results) + "\n]\n")
+    raise typer.Exit(worst)
 
-        report, stop = _progress(not (quiet or json_))
-        try:
-            result = api_solve(
-                spec, overrides=set_ or [], solver=solver, seed=seed, progress=report
-            )
-        finally:
-            stop()
-        if output is not None:
-            result.write(output)
-        if json_:
-            sys.stdout.write(result.to_json() + "\n")
-        elif not quiet:
-            from rich.console import Console
 
-            from .render.result import render
+def _solve_one(path: Path, target: Path | None, solver: str | None, overrides: list[str],
+               seed: int | None, time_limit: float | None, stop: Any, json_: bool,
+               quiet: bool, many: bool) -> tuple[int, str | None]:
+    """Solve one spec, write and show its result; (exit code, its JSON if --json)."""
+    try:
+        with _guard():
+            from .api import solve as api_solve
 
-            render(result, Console())
-        if result.exit_code:
-            _stderr(f"not converged: {result.solution.message}")
-        raise typer.Exit(result.exit_code)
+            if many and not (json_ or quiet):
+                from rich.console import Console
+                from rich.rule import Rule
+
+                Console().print(Rule(str(path), align="left"))
+            report, stop_bar = _progress(not (quiet or json_))
+            try:
+                result = api_solve(path, overrides=overrides, solver=solver, seed=seed,
+                                   progress=report, stop=stop, time_limit=time_limit)
+            finally:
+                stop_bar()
+            if target is not None:
+                result.write(target)
+            text = None
+            if json_:
+                text = result.to_json()
+                if not many:
+                    sys.stdout.write(text + "\n")
+            elif not quiet:
+                from rich.console import Console
+
+                from .render.result import render
+
+                render(result, Console())
+            if result.exit_code:
+                prefix = f"{path}: " if many else ""
+                why = "" if result.solution.interrupted else "not converged: "
+                _stderr(f"{prefix}{why}{result.solution.message}")
+            return result.exit_code, text
+    except typer.Exit as exc:
+        return exc.exit_code, None
 
 
 @app.command()

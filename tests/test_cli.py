@@ -426,3 +426,37 @@ def test_seed_drives_the_random_problem(runner: CliRunner, tmp_path: Path) -> No
     two = solve_json(runner, path, "--seed", "2")
     assert one["values"] == again["values"]
     assert one["values"] != two["values"]
+
+
+# --- several specs in one call ---------------------------------------------------------------
+
+EXAMPLES = Path(__file__).resolve().parent.parent / "specs"
+
+
+def test_several_specs_share_one_call(runner: CliRunner, tmp_path: Path) -> None:
+    """Each result under its spec's name, one JSON per spec in --output DIR, the JSON list with
+    --json, and the highest exit code of them (here 2, for the invalid spec)."""
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("problem: {kind: forest, discount: 2}\n", encoding="utf-8")
+    out = tmp_path / "results"
+    forest, lqr = EXAMPLES / "forest.yaml", EXAMPLES / "lqr_pendulum.yaml"
+    done = runner.invoke(app, ["solve", str(forest), str(bad), str(lqr), "--quiet", "-o", str(out)])
+    assert done.exit_code == 2, done.output
+    assert sorted(p.name for p in out.iterdir()) == ["forest.json", "lqr_pendulum.json"]
+    assert json.loads((out / "forest.json").read_text())["problem"] == "forest"
+    listing = runner.invoke(app, ["solve", str(forest), str(lqr), "--json"])
+    assert listing.exit_code == 0, listing.output
+    assert [r["problem"] for r in json.loads(listing.stdout)] == ["forest", "lqr"]
+    shown = runner.invoke(app, ["solve", str(forest), str(lqr)])
+    assert shown.exit_code == 0 and str(forest) in shown.stdout and str(lqr) in shown.stdout
+
+
+def test_several_specs_need_an_output_directory(runner: CliRunner, tmp_path: Path) -> None:
+    forest = EXAMPLES / "forest.yaml"
+    taken = tmp_path / "file.json"
+    taken.write_text("{}", encoding="utf-8")
+    done = runner.invoke(app, ["solve", str(forest), str(forest), "-o", str(taken)])
+    assert done.exit_code == 2 and "is a directory" in done.stderr
+    same = runner.invoke(app, ["solve", str(forest), str(forest), "-o", str(tmp_path / "d")])
+    assert same.exit_code == 2 and "two specs would write" in same.stderr
+    assert not (tmp_path / "d").exists()  # refused before anything ran or was made

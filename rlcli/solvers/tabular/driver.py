@@ -242,8 +242,9 @@ def _solution(model: FiniteMDP, config: LearnerConfig, task: Task, seeds: list[_
               probabilities: np.ndarray | None) -> Solution:
     """Seed 0's tables with every seed's measures; a run cut short says what stopped it."""
     episodes, steps = int(seeds[0].counters[0]), int(seeds[0].counters[1])
-    curve = measures.learning_curve([np.concatenate(s.returns) for s in seeds],
-                                    [np.concatenate(s.lengths) for s in seeds])
+    curve = measures.learning_curve([np.concatenate([np.zeros(0), *s.returns]) for s in seeds],
+                                    [np.concatenate([np.zeros(0, np.int64), *s.lengths])
+                                     for s in seeds])
     who = "seed 0 of " if len(seeds) > 1 else ""
     stopped = task.stop.reason()
     budget = (f"{'' if stopped is None else stop_reason(config, task) + '; '}"

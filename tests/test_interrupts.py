@@ -1,0 +1,121 @@
+"""Anytime results: Ctrl-C (SIGINT), SIGTERM and ``solver.time_limit`` / ``--time-limit`` stop an
+iterative solver or a learner at its next safe point with the answer so far — printed and written
+atomically, ``"converged": false``, ``"interrupted": true`` for a signal — and the exit codes of
+the contract: 130 for an interrupt, 3 for a time limit. Real subprocesses, real signals."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+CLI = [sys.executable, "-c", "from rlcli.cli import main; main()"]
+# Value iteration on a large random MDP with γ close to 1 and a tight tolerance: each sweep takes
+# milliseconds and thousands are needed, so the run lasts far longer than the tests wait.
+SLOW_EXACT = """name: slow
+problem: {kind: random, states: 200000, actions: 4, successors: 5, discount: 0.99999}
+solver: {algorithm: value_iteration, tolerance: 1.0e-12, max_iterations: 1000000}
+"""
+# Q-learning with a budget of ten million episodes: minutes of work.
+SLOW_LEARNER = """name: slow-learner
+problem: {kind: gridworld, preset: frozen_lake_8x8, discount: 0.99}
+solver: {algorithm: q_learning, episodes: 10000000, seeds: 2}
+"""
+
+
+def start(tmp_path: Path, text: str, *extra: str) -> tuple[subprocess.Popen[str], Path]:
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(text, encoding="utf-8")
+    out = tmp_path / "result.json"
+    process = subprocess.Popen([*CLI, "solve", str(spec), "--quiet", "--output", str(out), *extra],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return process, out
+
+
+def stop_after(process: subprocess.Popen[str], seconds: float, sig: int) -> tuple[int, str]:
+    time.sleep(seconds)
+    assert process.poll() is None, "the run ended before it could be interrupted"
+    process.send_signal(sig)
+    try:
+        _, err = process.communicate(timeout=60)
+    except subprocess.TimeoutExpired:  # pragma: no cover - the failure being tested for
+        process.kill()
+        raise
+    return process.returncode, err
+
+
+def only_result_file(tmp_path: Path) -> None:
+    """No temporary file is left beside the result (atomic writes rename into place)."""
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["result.json", "spec.yaml"]
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_an_interrupted_exact_solve_writes_its_certified_bound(tmp_path: Path, sig: int) -> None:
+    process, out = start(tmp_path, SLOW_EXACT)
+    code, err = stop_after(process, 4.0, sig)
+    assert code == 130, err
+    data = json.loads(out.read_text(encoding="utf-8"))
+    assert data["converged"] is False and data["interrupted"] is True
+    assert data["message"].startswith("interrupted; ")
+    # the bound is the one certified at the last sweep, as in every trace row
+    assert data["error_bound"] == data["trace"][-1]["error_bound"] > 1e-12
+    assert data["iterations"] == len(data["trace"]) >= 1
+    assert "Traceback" not in err and "interrupted" in err
+    only_result_file(tmp_path)
+
+
+def test_an_interrupted_learner_writes_the_tables_so_far(tmp_path: Path) -> None:
+    process, out = start(tmp_path, SLOW_LEARNER)
+    code, err = stop_after(process, 6.0, signal.SIGINT)
+    assert code == 130, err
+    data = json.loads(out.read_text(encoding="utf-8"))
+    assert data["converged"] is False and data["interrupted"] is True
+    assert 0 < data["episodes"] < 10_000_000
+    assert data["seeds"]["count"] == 2 and len(data["q_values"]) == 64
+    assert data["policy_value"] is None or data["policy_value"] <= data["optimal_value"] + 1e-9
+    only_result_file(tmp_path)
+
+
+def test_a_second_interrupt_stops_at_once(tmp_path: Path) -> None:
+    """The second Ctrl-C does not wait for a safe point: the learner's kernel is cut short, so no
+    result is written — and no half-written file is left either."""
+    process, out = start(tmp_path, SLOW_LEARNER)
+    time.sleep(6.0)
+    process.send_signal(signal.SIGINT)
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 130, err
+    assert "Traceback" not in err
+    leftovers = [p.name for p in tmp_path.iterdir() if p.name not in ("spec.yaml", "result.json")]
+    assert leftovers == []
+    if out.exists():  # the first interrupt may have won the race: then the file is whole
+        assert json.loads(out.read_text(encoding="utf-8"))["interrupted"] is True
+
+
+@pytest.mark.parametrize("how", ["option", "spec"])
+def test_a_time_limit_stops_with_the_result_so_far(tmp_path: Path, how: str) -> None:
+    text = SLOW_EXACT.replace("max_iterations: 1000000}", "max_iterations: 1000000, "
+                              "time_limit: 1.5}") if how == "spec" else SLOW_EXACT
+    extra = ("--time-limit", "1.5") if how == "option" else ()
+    process, out = start(tmp_path, text, *extra)
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 3, err
+    data = json.loads(out.read_text(encoding="utf-8"))
+    assert data["converged"] is False and "interrupted" not in data
+    assert data["message"].startswith("stopped at time_limit=1.5 s; ")
+    assert "not converged: stopped at time_limit=1.5 s" in err
+    only_result_file(tmp_path)
+
+
+def test_a_learner_time_limit(tmp_path: Path) -> None:
+    process, out = start(tmp_path, SLOW_LEARNER, "--time-limit", "2")
+    _, err = process.communicate(timeout=120)
+    assert process.returncode == 3, err
+    data = json.loads(out.read_text(encoding="utf-8"))
+    assert data["converged"] is False and data["message"].startswith("stopped at time_limit=2 s")
+    assert 0 < data["episodes"] < 10_000_000
