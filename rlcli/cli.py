@@ -13,7 +13,7 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import sys  # noqa: E402
-from collections.abc import Callable, Iterator  # noqa: E402
+from collections.abc import Callable, Iterator, Sequence  # noqa: E402
 from contextlib import contextmanager  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Annotated, Any  # noqa: E402
@@ -158,7 +158,7 @@ def _interruptible() -> Iterator[Any]:
             signal.signal(sig, old)
 
 
-def _outputs(specs: list[Path], output: Path | None) -> list[Path | None]:
+def _outputs(specs: list[Path], output: Path | None) -> Sequence[Path | None]:
     """Where each spec's result goes: ``--output FILE`` for one spec; for several, ``--output
     DIR`` gets one ``<spec name>.json`` per spec (made if missing)."""
     if output is None:
