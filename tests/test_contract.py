@@ -1,0 +1,72 @@
+"""The registries are the single source of truth: every registered problem kind and solver has
+an example spec, a JSON Schema entry and a README row, and the two registries fit together (every
+kind has solvers, its default solver accepts it). A new kind or solver that forgets one of these
+fails here."""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+from typing import get_args
+
+import pytest
+
+from rlcli.api import load, schema_model, with_default_solver
+from rlcli.problems import PROBLEMS
+from rlcli.solvers.base import Solution, Task
+from rlcli.solvers.registry import SOLVERS
+
+ROOT = Path(__file__).resolve().parent.parent
+README = (ROOT / "README.md").read_text(encoding="utf-8")
+EXAMPLES = [load(p).spec for p in sorted((ROOT / "specs").glob("*.yaml"))]
+SCHEMA = json.dumps(schema_model().model_json_schema())
+
+
+def tag(model: type, field: str) -> str:
+    (value,) = get_args(model.model_fields[field].annotation)
+    return str(value)
+
+
+@pytest.mark.parametrize("name", list(SOLVERS))
+def test_every_solver_is_whole(name: str) -> None:
+    entry = SOLVERS[name]
+    assert entry.name == name and tag(entry.config, "algorithm") == name
+    assert entry.families and entry.families <= {k.family for k in PROBLEMS.values()}
+    assert entry.horizons and entry.horizons <= {"infinite", "finite"}
+    assert any(spec.solver.algorithm == name for spec in EXAMPLES), f"no example spec runs {name}"
+    assert f'"const": "{name}"' in SCHEMA or f'"{name}"' in SCHEMA
+    assert re.search(rf"^\| `{name}` \|", README, re.M), f"no README solver row for {name}"
+
+
+@pytest.mark.parametrize("name", list(PROBLEMS))
+def test_every_kind_is_whole(name: str) -> None:
+    kind = PROBLEMS[name]
+    assert kind.name == name and tag(kind.spec, "kind") == name
+    assert any(spec.problem.kind == name for spec in EXAMPLES), f"no example spec of {name}"
+    assert f'"{name}"' in SCHEMA
+    assert re.search(rf"^\| `{name}` \|", README, re.M), f"no README kind row for {name}"
+    solvers = [e for e in SOLVERS.values() if kind.family in e.families]
+    assert solvers, f"no solver solves the {kind.family} models of {name}"
+
+
+@pytest.mark.parametrize("name", list(PROBLEMS))
+@pytest.mark.parametrize("horizon", ["infinite", 10])
+def test_the_default_solver_fits_its_kind(name: str, horizon: object) -> None:
+    data = with_default_solver({"problem": {"kind": name, "horizon": horizon}})
+    entry = SOLVERS[data["solver"]["algorithm"]]
+    assert PROBLEMS[name].family in entry.families
+    assert ("finite" if horizon == 10 else "infinite") in entry.horizons
+
+
+def test_solvers_follow_the_protocol() -> None:
+    """solve(model, config, task) -> Solution, on the smallest model of each family."""
+    forest = load({"problem": {"kind": "forest"}})
+    from rlcli.api import prepare
+
+    prepared = prepare(forest)
+    entry = SOLVERS[forest.spec.solver.algorithm]
+    import numpy as np
+
+    solution = entry.solve(prepared.model, forest.spec.solver, Task(np.random.default_rng(0)))
+    assert isinstance(solution, Solution) and solution.converged
