@@ -15,13 +15,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from pydantic import ValidationError
 
+from .defaults import EPISODES, MAX_STEPS
 from .errors import Issue, SolverError, SpecError, did_you_mean
 from .loader import Source, apply_overrides, load_spec_file
 from .models import FiniteMDP, LQModel, Model
 from .problems import PROBLEMS
-from .problems import policy as policies
 from .result import Result
-from .sampler import EPISODES, MAX_STEPS
 from .solvers.base import Progress, StopSignal, Task
 from .solvers.checks import ensure_well_posed, initial_values
 from .solvers.kernels import avoiding_states
@@ -269,6 +268,8 @@ def _spec_policy(loaded: Loaded, model: FiniteMDP) -> np.ndarray | None:
         from .problems import lqr
 
         lqr.refuse_linear_policy(policy)
+    from .problems import policy as policies
+
     return policies.probabilities(policy, model, loaded.directory)
 
 
@@ -293,6 +294,8 @@ def _checked(loaded: Loaded, model: FiniteMDP) -> Prepared:
 
 def _simulated(loaded: Loaded, model: FiniteMDP, policy_file: str | Path | None) -> Prepared:
     """The policy ``rlcli simulate`` rolls out, checked to terminate when γ = 1."""
+    from .problems import policy as policies
+
     if policy_file is not None:
         from .spec import ResultPolicy
 

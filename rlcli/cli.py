@@ -21,6 +21,7 @@ from typing import Annotated, Any  # noqa: E402
 import typer  # noqa: E402
 
 from . import __version__  # noqa: E402
+from .defaults import EPISODES, MAX_STEPS  # noqa: E402
 
 app = typer.Typer(
     name="rlcli",
@@ -311,14 +312,14 @@ def simulate(
             ),
         ),
     ] = None,
-    episodes: Annotated[int, typer.Option(help="Number of episodes.")] = 1000,
+    episodes: Annotated[int, typer.Option(help="Number of episodes.")] = EPISODES,
     seed: Annotated[int | None, typer.Option(help="Replace the spec's seed.")] = None,
     max_steps: Annotated[
         int,
         typer.Option(
             "--max-steps", help="Time limit per episode (a truncation, not a termination)."
         ),
-    ] = 1000,
+    ] = MAX_STEPS,
     render: Annotated[
         bool,
         typer.Option("--render", help="Show one episode step by step (boards for grid worlds)."),

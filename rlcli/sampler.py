@@ -15,10 +15,6 @@ import numpy as np
 
 from .models import FiniteMDP
 
-# The default budget of ``rlcli simulate`` and of the learners, and the time limit of an episode.
-EPISODES = 1000
-MAX_STEPS = 1000
-
 
 class Sampler:
     """Draws transitions of a ``FiniteMDP``: ``step(x, u, rng) -> (x', r, terminated)``."""

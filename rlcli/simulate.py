@@ -32,10 +32,11 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from . import __version__
+from .defaults import EPISODES, MAX_STEPS
 from .errors import Issue, SpecError
 from .models import FiniteMDP
 from .result import atomic_write, json_lines
-from .sampler import EPISODES, MAX_STEPS, Episodes, Sampler, rollout, sample_initial, sample_rows
+from .sampler import Episodes, Sampler, rollout, sample_initial, sample_rows
 from .solvers.evaluation import policy_values
 
 if TYPE_CHECKING:

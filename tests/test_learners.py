@@ -20,8 +20,8 @@ import rlcli
 from rlcli import schedules
 from rlcli.api import build_model, load
 from rlcli.cli import app
+from rlcli.defaults import EPISODES
 from rlcli.errors import SpecError
-from rlcli.sampler import EPISODES
 from rlcli.solvers.registry import SOLVERS
 from rlcli.solvers.tabular import driver
 from rlcli.solvers.tabular import kernels as tk

@@ -7,7 +7,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import Field, field_validator, model_validator
 
-from ...sampler import EPISODES, MAX_STEPS
+from ...defaults import EPISODES, MAX_STEPS
 from ...schedules import ConstantSchedule, RateSchedule, Schedule, check_range
 from ...spec import Count, Real, Strict
 
