@@ -48,7 +48,8 @@ class Result:
 
     @property
     def exit_code(self) -> int:
-        """0 when the solver met its criterion, 3 when it stopped at ``max_iterations``."""
+        """0 when the solver met its criterion; 3 when it did not (``max_iterations``, or its
+        bound stuck at the rounding floor above the tolerance)."""
         return 0 if self.solution.converged else 3
 
     def policy_names(self) -> Any:
@@ -98,8 +99,10 @@ class Result:
     def _summary(self) -> dict[str, Any]:
         """The keys after the arrays: how the solver stopped, its trace and extras, the time."""
         s = self.solution
+        reason = {} if s.stop_reason is None else {"stop_reason": s.stop_reason}
         return {
             "converged": s.converged,
+            **reason,
             "iterations": s.iterations,
             "error_bound": s.error_bound
             if np.isfinite(s.error_bound)

@@ -143,12 +143,48 @@ def rounding_of(P: CSR) -> float:
     return (longest + 2) * float(np.finfo(float).eps)
 
 
+def rounding_floor(BV: np.ndarray, c: Contraction) -> float:
+    """The rounding allowance that ``certify`` adds to every bound at BV: (κ + 1)·rounding·‖BV‖∞.
+
+    No bound certified near BV can be smaller, so a tolerance below it can never be met."""
+    return (c.kappa + 1.0) * c.rounding * float(np.abs(BV).max(initial=0.0))
+
+
+# A bound stuck at its rounding floor. Within FLOOR_FACTOR of the rounding allowance, the part
+# of the bound that sweeps can shrink (κ·span Δ/2, or κ·‖Δ‖∞) is no larger than the rounding
+# error of one backup: further sweeps only move rounding noise. A bound that is there and has
+# not decreased (by more than STALL_DECREASE, relative) for STALL_WINDOW certified backups is at
+# the floor, and the solver stops (``stop_reason`` "rounding_floor"). A slowly converging run
+# (γ close to 1) has its bound far above the allowance and is never stopped by this.
+FLOOR_FACTOR = 2.0
+STALL_WINDOW = 20
+STALL_DECREASE = 1e-6
+
+
+class FloorWatch:
+    """The best certified (estimate, bound) so far, and whether the bound is stuck at the floor."""
+
+    def __init__(self) -> None:
+        self.best: np.ndarray | None = None
+        self.best_bound = np.inf
+        self.floor = 0.0  # the rounding floor at the best estimate
+        self.since = 0  # certified backups since the bound last decreased
+
+    def stuck(self, estimate: np.ndarray, bound: float, BV: np.ndarray, c: Contraction) -> bool:
+        """Record one certified backup; True once the bound can no longer shrink."""
+        floor = rounding_floor(BV, c)
+        self.since = 0 if bound < self.best_bound * (1.0 - STALL_DECREASE) else self.since + 1
+        if bound < self.best_bound:
+            self.best, self.best_bound, self.floor = estimate, bound, floor
+        return self.since >= STALL_WINDOW and self.best_bound <= FLOOR_FACTOR * floor
+
+
 def certify(
     V: np.ndarray, BV: np.ndarray, c: Contraction, live: np.ndarray
 ) -> tuple[np.ndarray, float]:
     """(estimate of V*, bound on its error) from one backup BV of V; see the module docstring."""
     delta = BV - V
-    slack = (c.kappa + 1.0) * c.rounding * float(np.abs(BV).max(initial=0.0))
+    slack = rounding_floor(BV, c)
     if c.symmetric:
         return BV, c.kappa * float(np.abs(delta).max(initial=0.0)) + slack
     # Terminal states have Δ = 0, which the min/max include, as the bound requires; their
@@ -414,15 +450,18 @@ def certified_sweeps(
     live: np.ndarray,
     config: Any,
     progress: Progress,
-) -> tuple[np.ndarray, float, int, list[Any]]:
-    """Repeat V ← backup(V) until ``certify`` bounds the error by ``config.tolerance`` or
-    ``config.max_iterations`` sweeps are done; returns (estimate, bound, sweeps, trace).
+) -> tuple[np.ndarray, float, int, list[Any], float | None]:
+    """Repeat V ← backup(V) until ``certify`` bounds the error by ``config.tolerance``, the
+    bound is stuck at its rounding floor (``FloorWatch``), or ``config.max_iterations`` sweeps
+    are done; returns (estimate, bound, sweeps, trace, floor) — the best estimate and bound, and
+    the rounding floor, when it stopped at the floor; else the last, and floor None.
 
     ``backup`` is any monotone γ-contraction with backup(V + c) = backup(V) + γc — the Bellman
     operator (value iteration), its soft version, or T_π (iterative policy evaluation).
     """
     trace: list[Any] = []
     estimate, bound, k = V, np.inf, 0
+    watch = FloorWatch()
     for k in range(1, config.max_iterations + 1):
         BV = backup(V)
         estimate, bound = certify(V, BV, c, live)
@@ -432,7 +471,10 @@ def certified_sweeps(
         V = BV
         if bound <= config.tolerance:
             break
-    return estimate, bound, k, trace
+        if watch.stuck(estimate, bound, BV, c):
+            assert watch.best is not None
+            return watch.best, watch.best_bound, k, trace, watch.floor
+    return estimate, bound, k, trace, None
 
 
 def finish(
@@ -447,13 +489,20 @@ def finish(
     Q: np.ndarray | None = None,
     policy: np.ndarray | None = None,
     policy_probabilities: np.ndarray | None = None,
+    floor: float | None = None,
 ) -> Solution:
     """The ``Solution`` of an iterative exact solver that stopped with V and its bound: Q of V,
     the greedy policy (unless one is given), and ``converged`` only if the bound met the
-    tolerance — otherwise the message says that ``max_iterations`` stopped it."""
+    tolerance — otherwise the message says what stopped it: the rounding ``floor`` when the
+    solver found its bound stuck there, else ``max_iterations``."""
     Q = B.q(V) if Q is None else Q
     converged = bound <= config.tolerance
-    how = "" if converged else f"stopped at max_iterations={config.max_iterations}; "
+    if converged:
+        reason, how = "tolerance", ""
+    elif floor is not None:
+        reason, how = "rounding_floor", floor_message(config.tolerance, floor, bound) + "; "
+    else:
+        reason, how = "max_iterations", f"stopped at max_iterations={config.max_iterations}; "
     return Solution(
         values=V,
         q_values=Q,
@@ -464,6 +513,21 @@ def finish(
         error_bound=bound,
         trace=trace,
         message=how + criterion,
+        stop_reason=reason,
+    )
+
+
+def floor_message(tolerance: float, floor: float, bound: float) -> str:
+    """Why a solver stopped at its rounding floor, in words."""
+    if tolerance < floor:
+        return (
+            f"stopped at the rounding floor: tolerance {tolerance:.2g} is below the rounding "
+            f"floor {floor:.2g} of this problem; the best certified bound is {bound:.2g}"
+        )
+    return (
+        f"stopped at the rounding floor: the bound stopped shrinking at {bound:.2g}, within "
+        f"rounding noise of the floor {floor:.2g} of this problem, above the tolerance "
+        f"{tolerance:.2g}"
     )
 
 

@@ -19,6 +19,7 @@ from ..config import FINITE_MDP_KINDS, ExactConfig, SolverEntry
 from ..models import FiniteMDP
 from .kernels import (
     Bellman,
+    FloorWatch,
     Progress,
     certify,
     contraction,
@@ -52,6 +53,7 @@ def solve(
     trace: list[dict[str, float]] = []
     bound = np.inf
     mu_old, P_mu, r_mu = None, None, None
+    watch, floor = FloorWatch(), None
     for k in range(1, config.max_iterations + 1):
         BV, mu = B.values_and_actions(B.q(V))  # policy improvement: BV = T_μ V, μ greedy in V
         V_star, bound = certify(V, BV, c, B.live)
@@ -59,6 +61,10 @@ def solve(
         if progress:
             progress(k, bound)
         if bound <= config.tolerance:
+            break
+        if watch.stuck(V_star, bound, BV, c):
+            assert watch.best is not None
+            V_star, bound, floor = watch.best, watch.best_bound, watch.floor
             break
         stable = mu_old is not None and np.array_equal(mu, mu_old)
         if not stable:
@@ -72,7 +78,14 @@ def solve(
         V = evaluate_partially(P_mu, r_mu, BV, c, B.live, config.evaluation_sweeps, target)
         mu_old = mu
     return finish(
-        B, V_star, bound, k, trace, config, f"‖V−V*‖∞ ≤ {bound:.2g} after {k} improvements"
+        B,
+        V_star,
+        bound,
+        k,
+        trace,
+        config,
+        f"‖V−V*‖∞ ≤ {bound:.2g} after {k} improvements",
+        floor=floor,
     )
 
 

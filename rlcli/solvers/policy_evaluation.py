@@ -29,6 +29,7 @@ from .kernels import (
     finish,
     initial_values,
     iterate_policy,
+    rounding_floor,
     rounding_of,
     solve_linear,
     trace_row,
@@ -78,12 +79,14 @@ def solve(
             message=f"exact evaluation over {model.horizon} stages",
         )
     c = _contraction(model, P_pi)
+    floor: float | None
     if config.evaluation == "exact":
         V, residual = solve_linear(P_pi, r_pi, gamma)
-        bound = (residual + c.rounding * float(np.abs(V).max(initial=0.0))) * (c.kappa + 1.0)
+        floor = rounding_floor(V, c)  # one solve: a bound above the tolerance cannot shrink
+        bound = residual * (c.kappa + 1.0) + floor
         trace, k = [trace_row(1, residual, bound)], 1
     else:
-        V, bound, k, trace = certified_sweeps(
+        V, bound, k, trace, floor = certified_sweeps(
             lambda V: iterate_policy(P_pi, r_pi, gamma, V, 1),
             initial_values(model, config.initial_values),
             c,
@@ -101,6 +104,7 @@ def solve(
         f"‖V−V^π‖∞ ≤ {bound:.2g} ({config.evaluation} evaluation)",
         policy=policy,
         policy_probabilities=probabilities,
+        floor=floor,
     )
 
 

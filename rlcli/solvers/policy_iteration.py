@@ -17,12 +17,14 @@ from ..config import FINITE_MDP_KINDS, ExactConfig, SolverEntry
 from ..models import FiniteMDP
 from .kernels import (
     Bellman,
+    FloorWatch,
     Progress,
     certify,
     contraction,
     finish,
     initial_values,
     iterate_policy,
+    rounding_floor,
     solve_linear,
     trace_row,
 )
@@ -72,6 +74,7 @@ def solve(
     mu = B.q(V).argmax(axis=0)
     eval_tolerance = config.tolerance / 4
     trace, sweeps, bound = [], 0, np.inf
+    watch, floor = FloorWatch(), None
     for k in range(1, config.max_iterations + 1):
         V, used = evaluate(B, mu, V, exact, eval_tolerance, c.kappa, config.max_iterations)
         sweeps += used
@@ -84,8 +87,15 @@ def solve(
         gain = Q.max(axis=0) - current
         better = B.live & (gain > IMPROVEMENT_TOLERANCE * np.maximum(1.0, np.abs(current)))
         if not better.any():
-            if bound <= config.tolerance or exact:
-                break  # exact: re-solving the same system cannot tighten the bound (rounding floor)
+            if bound <= config.tolerance:
+                break
+            if exact:  # re-solving the same system cannot tighten the bound: the rounding floor
+                floor = rounding_floor(BV, c)
+                break
+            if watch.stuck(V_star, bound, BV, c):
+                assert watch.best is not None
+                V_star, bound, floor = watch.best, watch.best_bound, watch.floor
+                break
             eval_tolerance /= 10  # stable but not yet certified: evaluate more precisely
         mu = np.where(better, Q.argmax(axis=0), mu)
     detail = "exact evaluations" if exact else f"{sweeps} evaluation sweeps"
@@ -97,6 +107,7 @@ def solve(
         trace,
         config,
         f"policy stable, ‖V−V*‖∞ ≤ {bound:.2g} after {k} improvements ({detail})",
+        floor=floor,
     )
 
 

@@ -56,7 +56,7 @@ def solve(
     c = contraction(model, B)
     beta = config.temperature
     V = initial_values(model, config.initial_values)
-    V_star, bound, k, trace = certified_sweeps(
+    V_star, bound, k, trace, floor = certified_sweeps(
         lambda V: soft_values(B, B.q(V), beta), V, c, B.live, config, progress
     )
     Q = B.q(V_star)
@@ -73,6 +73,7 @@ def solve(
         Q=Q,
         policy=policy,
         policy_probabilities=probs,
+        floor=floor,
     )
 
 

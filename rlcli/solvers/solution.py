@@ -22,6 +22,8 @@ class Solution:
         error_bound: certified bound on ‖V − V*‖∞ (or ‖V − V^π‖∞ when evaluating).
         trace: per iteration: iteration, residual ‖BV − V‖∞, error_bound.
         message: the criterion met, in words.
+        stop_reason: iterative exact solvers: "tolerance" (the bound met it), "max_iterations",
+            or "rounding_floor" (the bound could no longer shrink); None for the others.
         extras: solver-specific JSON-ready fields (e.g. ``rollout``).
     """
 
@@ -35,3 +37,4 @@ class Solution:
     trace: list[dict[str, float]] = field(default_factory=list)
     policy_probabilities: np.ndarray | None = None
     extras: dict[str, Any] = field(default_factory=dict)
+    stop_reason: str | None = None

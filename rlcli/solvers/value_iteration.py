@@ -47,10 +47,12 @@ def solve(
     if c.negative:
         return solve_negative(model, B, config, progress)
     V = initial_values(model, config.initial_values)
-    V_star, bound, k, trace = certified_sweeps(
+    V_star, bound, k, trace, floor = certified_sweeps(
         lambda V: B.backup(V)[0], V, c, B.live, config, progress
     )
-    return finish(B, V_star, bound, k, trace, config, f"‖V−V*‖∞ ≤ {bound:.2g} after {k} sweeps")
+    return finish(
+        B, V_star, bound, k, trace, config, f"‖V−V*‖∞ ≤ {bound:.2g} after {k} sweeps", floor=floor
+    )
 
 
 def solve_negative(model: FiniteMDP, B: Bellman, config: Config, progress: Progress) -> Solution:
@@ -63,7 +65,7 @@ def solve_negative(model: FiniteMDP, B: Bellman, config: Config, progress: Progr
     """
     V = np.zeros(B.n)
     trace = []
-    bound = np.inf
+    bound, floor = np.inf, None
     for k in range(1, config.max_iterations + 1):
         BV, _ = B.backup(V)
         residual = float(np.abs(BV - V).max(initial=0.0))
@@ -79,6 +81,9 @@ def solve_negative(model: FiniteMDP, B: Bellman, config: Config, progress: Progr
             progress(k, bound)
         if bound <= config.tolerance:
             break
+        if residual == 0.0 and np.isfinite(bound):  # BV = V in floating point: nothing changes
+            floor = bound  # any more, so this bound is the rounding floor
+            break
     return finish(
         B,
         V,
@@ -87,6 +92,7 @@ def solve_negative(model: FiniteMDP, B: Bellman, config: Config, progress: Progr
         trace,
         config,
         f"‖V−V*‖∞ ≤ {bound:.2g} after {k} sweeps (undiscounted: V_k ≥ V* ≥ V^μ)",
+        floor=floor,
     )
 
 
