@@ -458,6 +458,39 @@ def test_policy_file_with_a_time_varying_policy(runner: CliRunner, tmp_path: Pat
     assert "time-varying (finite-horizon) policy" in err, err
 
 
+def test_time_varying_policy_with_n_not_the_number_of_states(
+    runner: CliRunner, tmp_path: Path
+) -> None:
+    """N = 5 stages for 3 states: the result's policy has 5 rows, so a length check used to call
+    it 'not a result JSON written by rlcli solve' before the time-varying check could speak."""
+    staged = tmp_path / "staged5.json"
+    ok(run(runner, "solve", INVENTORY, "--set", "problem.horizon=5", "--quiet", "--output", staged))
+    err = refused(runner, tmp_path, INVENTORY, "--set", "problem.horizon=5", "--policy", staged)
+    assert f"--policy {staged}: " in err, err
+    assert "time-varying (finite-horizon) policy" in err, err
+    assert "not a result JSON" not in err, err
+
+
+@pytest.mark.parametrize("command", ["simulate", "solve"])
+def test_time_varying_result_as_the_spec_policy(
+    runner: CliRunner, tmp_path: Path, command: str
+) -> None:
+    """The same for ``policy: {kind: result}`` in a spec, located at policy.path."""
+    staged = tmp_path / "staged5.json"
+    ok(run(runner, "solve", INVENTORY, "--set", "problem.horizon=5", "--quiet", "--output", staged))
+    spec = tmp_path / "inventory_policy.yaml"
+    spec.write_text(
+        INVENTORY.read_text(encoding="utf-8").replace("horizon: 3", "horizon: 5")
+        + "policy: {kind: result, path: staged5.json}\n"
+        + "solver: {algorithm: policy_evaluation}\n",
+        encoding="utf-8",
+    )
+    result = run(runner, command, spec)
+    assert result.exit_code == 2, result.output
+    assert "policy.path: the result holds a time-varying (finite-horizon) policy" in result.stderr
+    assert "not a result JSON" not in result.stderr, result.stderr
+
+
 @pytest.mark.parametrize(("option", "words"), [("--episodes", "number of episodes"),
                                                ("--max-steps", "time limit")])
 def test_counts_below_one(runner: CliRunner, tmp_path: Path, option: str, words: str) -> None:

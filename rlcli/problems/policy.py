@@ -97,14 +97,17 @@ def _from_result(
         data = json.loads(path.read_text(encoding="utf-8"))
         states, actions = data["states"], data["policy"]
         probs = data.get("policy_probabilities")
-        if not (isinstance(states, list) and isinstance(actions, list)
+        # A finite-horizon result has one policy row per stage (N of them, not |X|): say so
+        # before the length check below, which it would fail.
+        staged = isinstance(actions, list) and bool(actions) and isinstance(actions[0], list)
+        if not staged and not (isinstance(states, list) and isinstance(actions, list)
                 and len(states) == len(actions) and (probs is None or len(probs) == len(states))):
             raise ValueError(not_a_result)
     except FileNotFoundError:
         raise SpecError([Issue(("policy", "path"), f"no such result file {str(path)!r}")]) from None
     except (OSError, ValueError, KeyError, TypeError):
         raise SpecError([Issue(("policy", "path"), not_a_result)]) from None
-    if actions and isinstance(actions[0], list):
+    if staged:
         issues.add(
             ("path",),
             "the result holds a time-varying (finite-horizon) policy; "
