@@ -8,7 +8,7 @@
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -255,6 +255,11 @@ def solve(
         raise SolverError(f"numerical breakdown in a linear solve ({exc}); rescale the problem "
                           "(rewards, costs, matrices, initial state)") from None
     ensure_finite(solution)
+    if isinstance(prepared.model, FiniteMDP) and prepared.model.kind == "tictactoe":
+        from .problems import tictactoe
+
+        extras = {**solution.extras, **tictactoe.result_extras(prepared.model, solution)}
+        solution = replace(solution, extras=extras)
     return Result(loaded.spec, prepared.model, solution, time.perf_counter() - start)
 
 

@@ -361,6 +361,34 @@ def test_against_random_x_wins_191_in_192_and_never_loses() -> None:
     assert ttt.outcome_probabilities(r.model, r.solution.policy) == pytest.approx(got, abs=1e-12)
 
 
+def test_the_json_result_has_the_outcome_probabilities() -> None:
+    """They were shown in the terminal only; now ``outcome_probabilities`` is in the JSON."""
+    r = solve({"algorithm": "value_iteration"}, opponent="random")
+    got = json.loads(r.to_json())["outcome_probabilities"]
+    assert list(got) == ["win", "draw", "loss", "playing"]
+    assert got == pytest.approx({"win": 191 / 192, "draw": 1 / 192, "loss": 0.0, "playing": 0.0},
+                                abs=1e-12)
+    assert got["loss"] == 0.0
+    # A stochastic policy's own probabilities: random against random (published odds).
+    u = rlcli.solve({"problem": {"kind": "tictactoe", "opponent": "random"},
+                     "solver": {"algorithm": "policy_evaluation"}, "policy": {"kind": "uniform"}})
+    assert json.loads(u.to_json())["outcome_probabilities"] == pytest.approx(
+        {"win": 737 / 1260, "draw": 8 / 63, "loss": 121 / 420, "playing": 0.0}, abs=1e-12)
+    # A short horizon leaves games unfinished; against minimax nothing is ever won or lost.
+    short = solve({"algorithm": "finite_horizon"}, opponent="random", horizon=3)
+    cut = short.solution.extras["outcome_probabilities"]
+    assert cut["playing"] > 0 and sum(cut.values()) == pytest.approx(1.0, abs=1e-12)
+    assert cut == pytest.approx(outcomes(short.model, short.solution.policy), abs=1e-12)
+    safe = json.loads(solve({"algorithm": "value_iteration"}, opponent="minimax").to_json())
+    assert safe["outcome_probabilities"]["draw"] == pytest.approx(1.0, abs=1e-12)
+
+
+def test_a_learners_result_has_the_outcome_probabilities_of_its_greedy_policy() -> None:
+    r = solve({"algorithm": "q_learning", "episodes": 200}, opponent="random")
+    got = json.loads(r.to_json())["outcome_probabilities"]
+    assert got == pytest.approx(outcomes(r.model, r.solution.policy), abs=1e-12)
+
+
 CONFIGS = {
     "X-random": {"opponent": "random"},
     "O-random": {"agent": "O", "opponent": "random"},

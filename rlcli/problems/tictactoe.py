@@ -26,6 +26,7 @@ from __future__ import annotations
 import functools
 from collections.abc import Mapping
 from types import MappingProxyType
+from typing import Any
 
 import numpy as np
 
@@ -240,3 +241,13 @@ def outcome_probabilities(model: FiniteMDP, policy: np.ndarray) -> dict[str, flo
     out = {str(model.states[int(i)]): float(p) for i, p in zip(outcome, found, strict=True)}
     out["playing"] = float(d[live].sum())
     return out
+
+
+def result_extras(model: FiniteMDP, solution: Any) -> dict[str, Any]:
+    """What a tictactoe result adds to its JSON: ``outcome_probabilities`` {win, draw, loss,
+    playing} from p(x0) under the solution's policy — π(u | x) where the solver gives one (soft
+    value iteration, policy evaluation), else its deterministic (or per-stage) policy, which for
+    a learner is seed 0's greedy policy."""
+    probs = solution.policy_probabilities
+    got = outcome_probabilities(model, solution.policy if probs is None else probs)
+    return {"outcome_probabilities": {k: got[k] for k in ("win", "draw", "loss", "playing")}}

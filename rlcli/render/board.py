@@ -63,7 +63,7 @@ def game_summary(result: Result) -> RenderableType:
     from rich.text import Text
 
     from ..models import FiniteMDP
-    from ..problems.tictactoe import ACTIONS, outcome_probabilities
+    from ..problems.tictactoe import ACTIONS
 
     s, m = result.solution, result.model
     if not isinstance(m, FiniteMDP):
@@ -84,16 +84,16 @@ def game_summary(result: Result) -> RenderableType:
                 expand=False,
             )
         )
-    policy = s.policy_probabilities if s.policy_probabilities is not None else s.policy
-    outcome = outcome_probabilities(m, policy)
+    outcome = s.extras.get("outcome_probabilities")  # computed by rlcli.api.solve
     text = Text()
     text.append(f"V at p(x0) = {float(m.initial @ V):.6g}", style="bold")
-    text.append(f" over {int((~m.terminal).sum())} positions with the agent to move.\n")
-    text.append(
-        "Outcomes under this policy: "
-        + ", ".join(f"{name} {outcome[name]:.4%}" for name in ("win", "draw", "loss"))
-    )
-    if outcome["playing"] > 0:
-        text.append(f", still playing at the horizon {outcome['playing']:.4%}")
-    text.append("\n(all values and moves: --output FILE.json)", style="dim")
+    text.append(f" over {int((~m.terminal).sum())} positions with the agent to move.")
+    if outcome is not None:
+        text.append(
+            "\nOutcomes under this policy: "
+            + ", ".join(f"{name} {outcome[name]:.4%}" for name in ("win", "draw", "loss"))
+        )
+        if outcome["playing"] > 0:
+            text.append(f", still playing at the horizon {outcome['playing']:.4%}")
+    text.append("\n(all values, moves and outcome_probabilities: --output FILE.json)", style="dim")
     return Group(Columns(boards, equal=True), text)
