@@ -513,7 +513,7 @@ def _curve(seeds: list[_Seed]) -> list[dict[str, Any]]:
 
 def _solution(model: FiniteMDP, config: LearnerConfig, seeds: list[_Seed], ref: _Reference,
               trace: list[dict[str, float]], probabilities: np.ndarray | None) -> Solution:
-    from .solvers.solution import Solution
+    from .solvers.solution import Solution, deterministic_part
 
     live = ~model.terminal
     blocked = ~model.available
@@ -546,7 +546,7 @@ def _solution(model: FiniteMDP, config: LearnerConfig, seeds: list[_Seed], ref: 
                    f"‖V−V^π‖∞ = {error:.3g} (RMS {rms:.3g}) against the exact V^π; "
                    f"V(p(x0)) ≈ {estimated:.6g}, exactly {exact:.6g}")
         return Solution(values=np.where(live, V, 0.0), q_values=Q,
-                        policy=np.where(live, probabilities.argmax(axis=1), -1),
+                        policy=deterministic_part(probabilities, live),  # -1: π randomizes
                         policy_probabilities=probabilities, converged=True, iterations=episodes,
                         error_bound=error, trace=trace, message=message, extras=extras)
     measures = []

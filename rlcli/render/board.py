@@ -75,7 +75,8 @@ def game_summary(result: Result) -> RenderableType:
     boards = []
     for i in order:
         board, u = str(m.states[int(i)]), int(mu[i])
-        caption = Text(f"{ACTIONS[u] if u >= 0 else '—'}, V = {V[i]:.4g}")
+        move = ACTIONS[u] if u >= 0 else "—" if m.terminal[i] else "stochastic"
+        caption = Text(f"{move}, V = {V[i]:.4g}")
         title = f"p = {m.initial[i]:.3g}" if len(starts) > 1 else "start"
         boards.append(
             Panel(

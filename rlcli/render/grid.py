@@ -71,8 +71,10 @@ def grid_picture(
     non-terminal cells and the value below. ``policy`` holds one action index per
     state (flat or nrow x ncol); a float (states x actions) ``policy`` is read as
     probabilities. With ``policy_probabilities`` (states x actions) the arrow is the
-    policy's action, or the most likely one if ``policy`` is None, followed by its
-    probability. Arrows come from ``action_names`` (left/down/right/up or compass
+    policy's action followed by its probability — or, if ``policy`` is None, the most
+    likely actions (all those tied for the largest probability), followed by that
+    probability unless several share all of it: ``←↓→↑`` for a uniform policy, ``← 1.00``
+    where π is deterministic, ``→ 0.62`` for a softmax. Arrows come from ``action_names`` (left/down/right/up or compass
     names; other names show their first letter). Raises ValueError on size mismatch.
     """
     import numpy as np
@@ -105,15 +107,22 @@ def grid_picture(
         probs = np.asarray(probs, dtype=float)
         if probs.ndim != 2 or probs.shape[0] != n:
             raise ValueError(f"policy probabilities must have shape ({n}, actions)")
-        if acts is None:
-            acts = np.argmax(probs, axis=1)
+    likeliest = acts is None and probs is not None
+    if probs is not None and acts is None:
+        acts = np.argmax(probs, axis=1)
     arrows = [_ARROWS.get(name.lower(), name[:1]) for name in action_names]
 
     cells: list[tuple[str, list[str]]] = []
     for s in range(n):
         tile = tiles[s // ncol][s % ncol].upper()
         move = ""
-        if acts is not None and tile not in _NO_ARROW:
+        if likeliest and probs is not None and tile not in _NO_ARROW and probs[s].max() > 0:
+            top = probs[s].max()
+            tied = np.flatnonzero(probs[s] >= top - 1e-12)
+            move = "".join(arrows[a] if a < len(arrows) else "?" for a in tied)
+            if len(tied) == 1 or top * len(tied) < 1.0 - 1e-9:  # uniform over several: no number
+                move += f" {top:.2f}"
+        elif acts is not None and tile not in _NO_ARROW:
             a = int(acts[s])
             move = arrows[a] if 0 <= a < len(arrows) else "?"
             if probs is not None and 0 <= a < probs.shape[1]:

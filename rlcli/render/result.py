@@ -67,16 +67,25 @@ def body(result: Result, width: int = 80) -> RenderableType:
         return finite_horizon(result)
     parts: list[RenderableType] = []
     if m.grid is not None:
+        probs = result.solution.policy_probabilities  # if given, the arrows show π itself
         parts.append(grid_picture(list(m.grid), result.solution.values,
+                                  None if probs is not None else
                                   np.where(result.solution.policy < 0, 0, result.solution.policy),
-                                  action_names=tuple(m.actions),
-                                  policy_probabilities=result.solution.policy_probabilities,
+                                  action_names=tuple(m.actions), policy_probabilities=probs,
                                   max_width=width))
     if m.n_states <= FULL_TABLE_STATES and m.grid is None:
         parts.append(value_table(result))
     elif m.n_states > FULL_TABLE_STATES:
         parts.append(summary(result))
     return Group(*parts)
+
+
+def action_label(result: Result, i: int) -> str:
+    """The policy's action in state i, or why there is none (terminal, or π randomizes there)."""
+    u, m = int(result.solution.policy[i]), result.model
+    if u >= 0:
+        return str(m.actions[u])
+    return "terminal" if m.terminal[i] else "stochastic"
 
 
 def value_table(result: Result) -> Table:
@@ -90,7 +99,7 @@ def value_table(result: Result) -> Table:
     for a in m.actions:
         table.add_column(f"Q(·,{a})" if probs is None else f"Q / π({a})", justify="right")
     for i, name in enumerate(m.states):
-        act = "terminal" if s.policy[i] < 0 else m.actions[int(s.policy[i])]
+        act = action_label(result, i)
         cells = []
         for j in range(m.n_actions):
             cell = fmt(q[i, j]) if q is not None else ""
@@ -109,18 +118,22 @@ def summary(result: Result) -> RenderableType:
     for col in ("min V", "mean V", "max V", "V at p(x0)"):
         stats.add_column(col, justify="right")
     stats.add_row(fmt(V.min()), fmt(V.mean()), fmt(V.max()), fmt(float(m.initial @ V)))
-    counts = np.bincount(s.policy[s.policy >= 0], minlength=m.n_actions)
+    counts = [str(c) for c in np.bincount(s.policy[s.policy >= 0], minlength=m.n_actions)]
     actions = Table(title="policy: states per action", title_justify="left")
     for a in m.actions:
         actions.add_column(str(a), justify="right")
-    actions.add_row(*[str(c) for c in counts])
+    randomized = int(((s.policy < 0) & ~m.terminal).sum())
+    if randomized:
+        actions.add_column("stochastic", justify="right")
+        counts.append(str(randomized))
+    actions.add_row(*counts)
     picks = Table(title="first and best states", title_justify="left")
     for col in ("", "state", "V", "policy"):
         picks.add_column(col)
     best = np.argsort(-V, kind="stable")[:5]
     for label, idx in (("first", range(min(5, m.n_states))), ("best", best)):
         for i in idx:
-            act = "terminal" if s.policy[i] < 0 else m.actions[int(s.policy[i])]
+            act = action_label(result, int(i))
             picks.add_row(label, str(m.states[int(i)]), fmt(V[i]), act)
             label = ""
     return Group(stats, actions, picks, histogram(V, bins=10))

@@ -34,7 +34,7 @@ from .kernels import (
     solve_linear,
     trace_row,
 )
-from .solution import Solution
+from .solution import Solution, deterministic_part
 
 
 class Config(ExactConfig):
@@ -61,7 +61,7 @@ def solve(
     assert probabilities is not None  # the API passes the spec's policy as π(u | x)
     B = Bellman(model)
     P_pi, r_pi = B.stochastic_system(probabilities)
-    policy = np.where(B.live, probabilities.argmax(axis=1), -1)
+    policy = deterministic_part(probabilities, B.live)  # -1 where π randomizes
     gamma = model.discount
     if model.horizon is not None:
         V = np.zeros((model.horizon + 1, B.n))
