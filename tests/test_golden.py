@@ -130,7 +130,7 @@ def problem_spec(key: str, form: str = "transitions") -> dict[str, Any]:
 
 
 def action_map(e: dict[str, Any], model: Any) -> np.ndarray:
-    """rlcli's index of each golden action, by name (Cliff Walking's order differs)."""
+    """rlcli's index of each golden action, by name (the same order for the grid presets)."""
     return np.array([list(model.actions).index(a) for a in e["actions"]])
 
 
@@ -353,14 +353,19 @@ def test_optimal_policy(key: str, solver: str, form: str) -> None:
         amap = action_map(e, model)
         np.testing.assert_array_equal(sol.policy, amap[np.asarray(e["published_policy"])])
     if "policy_left_down_right_up" in e:
-        # Cliff Walking: golden.json also gives the lowest-index optimal action in rlcli's order
-        # (left, down, right, up); the mapped Gymnasium-order policy agrees off the ties. On the
-        # ties (right/down in the top rows) rlcli's documented rule (kernels.greedy: the lowest
-        # index among actions within 1e-9 relative of the best) must pick exactly that action,
-        # since exact ties differ in rlcli by at most 2·q_tol ≪ 1e-9.
-        expected = np.where(model.terminal, -1, e["policy_left_down_right_up"])
+        # Cliff Walking: rlcli numbers its actions as Gymnasium does (0 up, 1 right, 2 down,
+        # 3 left), so golden's lowest-index optimal action (``policy``, Gymnasium's order) is
+        # rlcli's too. On the ties (right/down in the top rows) rlcli's documented rule
+        # (kernels.greedy: the lowest index among actions within 1e-9 relative of the best) must
+        # pick exactly that action, since exact ties differ in rlcli by at most 2·q_tol ≪ 1e-9.
+        # (``policy_left_down_right_up`` is the same in FrozenLake's order, which rlcli used for
+        # Cliff Walking before; the two agree off the ties.)
+        assert list(model.actions) == e["actions"] == ["up", "right", "down", "left"]
+        expected = np.where(model.terminal, -1, e["policy"])
+        ldru = np.array(["left", "down", "right", "up"])[e["policy_left_down_right_up"]]
         untied = np.array([x not in tied and not model.terminal[x] for x in range(model.n_states)])
-        np.testing.assert_array_equal(g.policy[untied], expected[untied])
+        names = np.array(model.actions)[np.where(expected < 0, 0, expected)]
+        np.testing.assert_array_equal(names[untied], ldru[untied])
         assert 2 * q_tol < RLCLI_TIE_TOLERANCE
         np.testing.assert_array_equal(sol.policy, expected, err_msg=src)
 
@@ -582,6 +587,9 @@ def test_gridworld_model_matches_gymnasium_transitions(key: str) -> None:
     )
     model = result.model
     n, m = model.n_states, model.n_actions
+    # Each preset numbers its actions as its Gymnasium environment (FrozenLake: left, down,
+    # right, up; CliffWalking: up, right, down, left), so P lines up index for index.
+    assert list(model.actions) == e["actions"], (e["source"], model.actions)
     amap = action_map(e, model)
     P = np.zeros((m * n, n))
     R = np.zeros((m, n))

@@ -1,8 +1,10 @@
 """Grid worlds with Gymnasium's FrozenLake-v1 and CliffWalking-v1 semantics (contract §1.2).
 
-States are cells numbered row-major (state = row·ncol + col) and actions are
-``left, down, right, up``, so ``P`` lines up with Gymnasium's ``env.unwrapped.P``. A move goes
-as intended with ``success_rate`` and otherwise slips to one of the two perpendicular
+States are cells numbered row-major (state = row·ncol + col) and the actions are numbered as
+in the Gymnasium environment of the preset — FrozenLake's ``left, down, right, up``, and
+CliffWalking's ``up, right, down, left`` for ``preset: cliff_walking`` — so ``P`` lines up
+index for index with ``env.unwrapped.P``; a map without a preset uses FrozenLake's order. A move
+goes as intended with ``success_rate`` and otherwise slips to one of the two perpendicular
 directions with equal probability (FrozenLake's ``is_slippery``: 1/3 each way).
 """
 
@@ -14,8 +16,9 @@ from ..models import CSR, FiniteMDP, Outcomes
 from ..spec import GridworldProblem
 from . import IssueList
 
-ACTIONS = ("left", "down", "right", "up")
-MOVES = ((0, -1), (1, 0), (0, 1), (-1, 0))  # (drow, dcol) of each action
+ACTIONS = ("left", "down", "right", "up")  # FrozenLake-v1's order, and any map without a preset
+CLIFF_ACTIONS = ("up", "right", "down", "left")  # CliffWalking-v1's order
+MOVE = {"left": (0, -1), "down": (1, 0), "right": (0, 1), "up": (-1, 0)}  # (drow, dcol)
 TILES = "SFHGWC"
 TERMINAL_TILES = "HGW"  # walls are never entered; they are kept as states so numbering matches
 
@@ -56,6 +59,8 @@ def build(spec: GridworldProblem, seed: int = 0) -> FiniteMDP:
     slip = (1.0 - spec.success_rate) / 2.0
 
     terminal = np.isin(tiles.ravel(), list(TERMINAL_TILES))
+    actions = CLIFF_ACTIONS if spec.preset == "cliff_walking" else ACTIONS
+    moves = [MOVE[a] for a in actions]  # both orders go round the compass: a ± 1 is perpendicular
     rows_, cols_, probs, rewards = [], [], [], []
     R = np.zeros((4, n))
     for s in np.flatnonzero(~terminal):
@@ -68,7 +73,7 @@ def build(spec: GridworldProblem, seed: int = 0) -> FiniteMDP:
             ):
                 if prob == 0.0:
                     continue
-                nr, nc = r + MOVES[direction][0], c + MOVES[direction][1]
+                nr, nc = r + moves[direction][0], c + moves[direction][1]
                 blocked = not (0 <= nr < nrow and 0 <= nc < ncol) or tiles[nr, nc] == "W"
                 if blocked:
                     nr, nc = r, c
@@ -88,7 +93,7 @@ def build(spec: GridworldProblem, seed: int = 0) -> FiniteMDP:
     rows_a, cols_a, probs_a = np.array(rows_, np.int64), np.array(cols_, np.int64), np.array(probs)
     return FiniteMDP(
         states=tuple(str(s) for s in range(n)),
-        actions=ACTIONS,
+        actions=actions,
         P=CSR.from_coo(rows_a, cols_a, probs_a, (4 * n, n)),
         outcomes=Outcomes.from_lists(rows_a, cols_a, probs_a, np.array(rewards), 4 * n),
         R=R,
