@@ -299,7 +299,23 @@ def ensure_well_posed(
         return
     R = model.R[model.available]
     negative = bool((R <= 0).all()) and bool((model.R[staying(model, trapped)] < 0).all())
-    if negative and surely_terminating(model).all():
+    reachable = surely_terminating(model) if negative else None
+    if reachable is not None and not reachable.all():  # the one condition that fails
+        x = int(np.flatnonzero(~reachable)[0])
+        raise SpecError(
+            [
+                Issue(
+                    ("problem", "discount"),
+                    "discount 1 with an infinite horizon needs, when some policy never "
+                    "terminates, all rewards ≤ 0, repeating moves that cost something, and a "
+                    "policy that reaches a terminal state from every state; the first two hold, "
+                    f"but from state '{model.states[x]}' ({int((~reachable).sum())} such states) "
+                    "no policy reaches a terminal state with probability 1; use a discount below "
+                    "1 or a finite horizon",
+                )
+            ]
+        )
+    if negative:
         if negative_ok:
             return
         raise SpecError(
