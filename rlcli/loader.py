@@ -53,8 +53,13 @@ class Source:
 
 
 def did_you_mean(name: str, choices: Any) -> str:
-    """`` did you mean 'x'?`` when a close name exists, else an empty string."""
-    close = difflib.get_close_matches(str(name), [str(c) for c in choices], n=1, cutoff=0.6)
+    """`` did you mean 'x'?`` when a close name exists, else an empty string.
+
+    A name that differs only in case wins (``Qn`` → ``QN``, not ``Q``); else difflib's closest.
+    """
+    names = [str(c) for c in choices]
+    same = [c for c in names if c.casefold() == str(name).casefold()]
+    close = same or difflib.get_close_matches(str(name), names, n=1, cutoff=0.6)
     return f"; did you mean '{close[0]}'?" if close else ""
 
 
@@ -66,6 +71,7 @@ class _Builder:
         self.source = source
         self.seen: set[int] = set()
         self.expanded = 0
+        self.duplicates: list[tuple[Issue, str]] = []  # every duplicate key, with its line
 
     def build(self, node: yaml.Node, path: Path) -> Any:
         self.source.positions[path] = (node.start_mark.line + 1, node.start_mark.column + 1)
@@ -106,15 +112,23 @@ class _Builder:
                 raise self.source.error([Issue(path, "mapping keys must be plain names")])
             key_path = (*path, key if isinstance(key, int | str) else str(key))
             pos = (key_node.start_mark.line + 1, key_node.start_mark.column + 1)
-            if key in out:
+            if key in out:  # reported (all of them, see parse_yaml); the first value is kept
                 first = self.source.key_positions[key_path]
-                raise SpecError(
-                    [Issue(key_path, "duplicate key")],
-                    lines=[
+                self.duplicates.append(
+                    (
+                        Issue(key_path, "duplicate key"),
                         f"{self.source.name}:{pos[0]}:{pos[1]}: {dotted(key_path)}: "
-                        f"duplicate key (first defined at line {first[0]})"
-                    ],
+                        f"duplicate key (first defined at line {first[0]})",
+                    )
                 )
+                # Its value may hold duplicates too: build it aside, keeping the positions of
+                # the first definition (node marks locate the value's own duplicates).
+                kept, self.source = self.source, Source(self.source.name)
+                try:
+                    self.build(value_node, key_path)
+                finally:
+                    self.source = kept
+                continue
             self.source.key_positions[key_path] = pos
             out[key] = self.build(value_node, key_path)
         return out
@@ -128,7 +142,12 @@ def parse_yaml(text: str, name: str) -> tuple[Any, Source]:
         node = loader.get_single_node()
         if node is None:
             return None, source
-        return _Builder(loader, source).build(node, ()), source
+        builder = _Builder(loader, source)
+        data = builder.build(node, ())
+        if builder.duplicates:
+            issues, lines = zip(*builder.duplicates, strict=True)
+            raise SpecError(list(issues), lines=list(lines))
+        return data, source
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = f"{name}:{mark.line + 1}:{mark.column + 1}" if mark else name

@@ -151,3 +151,25 @@ def test_problem_too_large_to_build_is_a_message_not_a_traceback(
     no_traceback(result)
     assert result.exit_code in (1, 2), result.output
     assert "memory" in result.stderr, result.stderr
+
+
+# An unknown name is the error; the row it was in is not also "missing" or "not summing to 1".
+FOLLOW_ON = {
+    "unknown_state_in_transitions": ["sum to"],
+    "transitions_unknown_action": ["no transition probabilities"],
+    "outcomes_unknown_next": ["no transition probabilities"],
+    "multi_semantic_errors": ["young.wait: probabilities sum to"],
+}
+
+
+@pytest.mark.parametrize("name", FOLLOW_ON)
+def test_an_unknown_name_has_no_follow_on_errors(
+    name: str, runner: CliRunner, monkeypatch
+) -> None:
+    monkeypatch.chdir(CORPUS.parent)
+    file = f"{CORPUS.name}/{name}.yaml"
+    result = runner.invoke(app, ["validate", file])
+    check_errors(result, file, expectations(CORPUS / f"{name}.yaml"))
+    for words in FOLLOW_ON[name]:
+        assert words not in result.stderr, result.stderr
+    assert len(result.stderr.splitlines()) == len(expectations(CORPUS / f"{name}.yaml"))

@@ -90,7 +90,8 @@ def build(spec: TabularProblem, seed: int = 0) -> FiniteMDP:
     R = np.zeros((m, n))
     where: dict[tuple[int, int], tuple[Any, ...]] = {}  # spec path of each (x, u) row
     next_rewards: list[tuple[int, int, int, float]] = []
-    reported = _read_dynamics(spec, X, U, P, R, where, issues)
+    broken: set[tuple[int, int | None]] = set()  # rows (x, u) — or whole states (x, None) —
+    reported = _read_dynamics(spec, X, U, P, R, where, issues, broken)  # with a bad name
     _read_rewards(spec, X, U, R, next_rewards)
     for x, u, y, r in next_rewards:
         R[u, x] += P.get((x, u), {}).get(y, 0.0) * r
@@ -102,8 +103,8 @@ def build(spec: TabularProblem, seed: int = 0) -> FiniteMDP:
         for u in np.flatnonzero(available[:, x]):
             row = P.get((x, int(u)))
             path = where.get((x, int(u)), _row_path(spec, S[x], A[u]))
-            if int(u) in reported:
-                continue  # this action's rows were already reported as malformed
+            if int(u) in reported or (x, int(u)) in broken or (x, None) in broken:
+                continue  # already reported as malformed: an unknown name, not a missing row
             if not row:
                 issues.add(
                     path[:-1] if spec.transitions is not None else path,
@@ -197,8 +198,13 @@ def _read_dynamics(
     R: np.ndarray,
     where: dict[Any, Any],
     issues: IssueList,
+    broken: set[tuple[int, int | None]],
 ) -> set[int]:
-    """Collect the dynamics into P, R and ``where``; returns actions already reported as malformed."""
+    """Collect the dynamics into P, R and ``where``; returns actions already reported as malformed.
+
+    ``broken`` gets the rows (x, u) with an unknown next state, and (x, None) for states with an
+    unknown action: those names are reported, so their rows are not checked (a row with an
+    unknown next state is incomplete, and would also be 'missing' or 'not summing to 1')."""
     reported: set[int] = set()
 
     def add(x: int | None, u: int | None, y: int | None, p: float, path: tuple[Any, ...]) -> None:
@@ -207,12 +213,16 @@ def _read_dynamics(
         if x is not None and u is not None and y is not None:
             P[x, u][y] += p
             where.setdefault((x, u), path[:3] if spec.transitions is not None else path)
+        elif x is not None:
+            broken.add((x, u))
 
     if spec.transitions is not None:
         for sname, by_action in spec.transitions.items():
             x = X.get(sname, ("transitions", sname))
             for aname, row in by_action.items():
                 u = U.get(aname, ("transitions", sname, aname))
+                if x is not None and u is None:
+                    broken.add((x, None))
                 for yname, p in row.items():
                     y = X.get(yname, ("transitions", sname, aname, yname))
                     add(x, u, y, p, ("transitions", sname, aname, yname))
