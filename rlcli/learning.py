@@ -497,6 +497,26 @@ def _stats(values: list[float | None]) -> dict[str, Any]:
     return out
 
 
+def _identity(i: int, s: _Seed) -> dict[str, Any]:
+    """Which learner a ``runs`` entry is: its ``index`` i among the K, and the SeedSequence of
+    its generator (``numpy.random.default_rng(numpy.random.SeedSequence(entropy,
+    spawn_key=spawn_key))`` recreates it: the spec's seed, spawned as child i)."""
+    seq = s.rng.bit_generator.seed_seq
+    entropy = getattr(seq, "entropy", None)
+    return {"index": i,
+            "seed_sequence": {"entropy": entropy if isinstance(entropy, int) else None,
+                              "spawn_key": [int(k) for k in getattr(seq, "spawn_key", ())]}}
+
+
+def return_range(seeds: list[_Seed]) -> list[float]:
+    """[lowest, highest] return (sum of rewards) of any episode of any seed."""
+    chunks = [r for s in seeds for r in s.returns if len(r)]
+    if not chunks:
+        return [0.0, 0.0]
+    returns = np.concatenate(chunks)
+    return [float(returns.min()), float(returns.max())]
+
+
 def _curve(seeds: list[_Seed]) -> list[dict[str, Any]]:
     """Per episode: mean steps, mean return and its standard deviation across seeds, over the
     episodes every seed completed (a step budget ends the seeds after different episodes)."""
@@ -525,8 +545,8 @@ def _solution(model: FiniteMDP, config: LearnerConfig, seeds: list[_Seed], ref: 
     if probabilities is not None:
         for i, s in enumerate(seeds):
             V = _estimate(s, True)
-            runs.append({"seed": i, "episodes": int(s.counters[0]), "steps": int(s.counters[1]),
-                         "value_error": _error(model, V, ref, True)})
+            runs.append({**_identity(i, s), "episodes": int(s.counters[0]),
+                         "steps": int(s.counters[1]), "value_error": _error(model, V, ref, True)})
         V = _estimate(seeds[0], True)
         Q = np.where(blocked | (probabilities.T <= 0), np.nan, seeds[0].Q.T)
         error = runs[0]["value_error"]
@@ -535,7 +555,7 @@ def _solution(model: FiniteMDP, config: LearnerConfig, seeds: list[_Seed], ref: 
         estimated = float(model.initial @ V)
         exact = float(model.initial @ ref.values)
         extras: dict[str, Any] = {
-            "learning_curve": curve,
+            "learning_curve": curve, "return_range": return_range(seeds),
             "seeds": {"count": len(seeds), "value_error": _stats([r["value_error"] for r in runs]),
                       "runs": runs},
             "estimated_value": estimated, "policy_value": exact, "value_error": error,
@@ -554,13 +574,14 @@ def _solution(model: FiniteMDP, config: LearnerConfig, seeds: list[_Seed], ref: 
         Q_s = np.where(blocked, -np.inf, _estimate(s, False))
         got = _control_measures(model, Q_s, ref)
         measures.append((Q_s, got))
-        runs.append({"seed": i, "episodes": int(s.counters[0]), "steps": int(s.counters[1]),
+        runs.append({**_identity(i, s), "episodes": int(s.counters[0]),
+                     "steps": int(s.counters[1]),
                      "policy_value": got["policy_value"], "q_error": got["q_error"],
                      "optimal_fraction": got["optimal_fraction"]})
     Q, best = measures[0]
     optimal = float(model.initial @ ref.values)
     extras = {
-        "learning_curve": curve,
+        "learning_curve": curve, "return_range": return_range(seeds),
         "seeds": {"count": len(seeds),
                   **{k: _stats([r[k] for r in runs])
                      for k in ("policy_value", "q_error", "optimal_fraction")},

@@ -359,6 +359,34 @@ def test_render_shows_the_grid_policy_the_comparison_and_the_learning_curve() ->
     assert "convergence" not in text  # the exact solvers' residual chart does not apply
 
 
+def test_the_std_band_stays_within_the_observed_returns() -> None:
+    """Frozen Lake's returns are 0 or 1, but mean + std across seeds can pass 1 (most seeds
+    succeed, one fails): the band used to set the chart's top label above any possible return."""
+    r = solve(FROZEN_LAKE, algorithm="q_learning", episodes=3000, seeds=8,
+              exploration={"kind": "epsilon_greedy", "epsilon": 0.05})
+    curve = r.solution.extras["learning_curve"]
+    assert max(row["return"] + row["return_std"] for row in curve) > 1.0  # the case in point
+    assert r.solution.extras["return_range"] == [0.0, 1.0]
+    text = render(r)
+    chart = text[text.index("learning curve"):]
+    labels = [float(line.split("┤")[0].strip().lstrip("│").strip())
+              for line in chart.splitlines()[:12] if "┤" in line]
+    assert max(labels) <= 1.0, labels
+
+
+def test_runs_identify_the_generator_each_seed_used() -> None:
+    """``seeds.runs[i]`` used to say ``seed: i`` — the index, not a seed. Now it gives the index
+    and the SeedSequence of the generator, which recreates it."""
+    r = rlcli.solve({"problem": FROZEN_LAKE, "seed": 7,
+                     "solver": {"algorithm": "q_learning", "episodes": 20, "seeds": 3}})
+    runs = json.loads(r.to_json())["seeds"]["runs"]
+    assert [run["index"] for run in runs] == [0, 1, 2] and "seed" not in runs[0]
+    assert runs[2]["seed_sequence"] == {"entropy": 7, "spawn_key": [2]}
+    seq = runs[2]["seed_sequence"]
+    again = np.random.default_rng(np.random.SeedSequence(seq["entropy"], spawn_key=seq["spawn_key"]))
+    assert again.random() == np.random.default_rng(7).spawn(3)[2].random()
+
+
 def test_render_prediction() -> None:
     text = render(rlcli.solve(ROOT / "specs" / "learn_random_walk.yaml",
                               overrides=["solver.episodes=200"]))

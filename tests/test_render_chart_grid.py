@@ -206,3 +206,29 @@ def test_grid_accepts_2d_policy_shapes() -> None:
     onehot = np.eye(4)[FROZEN_LAKE_POLICY]  # float states x actions: a stochastic policy
     stochastic = grid_cells(render(grid_picture(FROZEN_LAKE_4X4, None, onehot)))
     assert "← 1.00" in stochastic[0][0] and "→ 1.00" in stochastic[3][1]
+
+
+# --- the finite-horizon table -----------------------------------------------------------------
+
+
+@pytest.mark.parametrize("width", [60, 80, 120])
+def test_finite_horizon_table_fits_without_truncated_headers(width: int) -> None:
+    """N = 20 stages of the inventory problem: the table used to squeeze 11 stage columns into
+    80 columns, cutting headers to 'k=…' and values to '96.…'. Now it shows the stages that fit."""
+    from pathlib import Path
+
+    import rlcli
+    from rlcli.render.result import finite_horizon
+
+    spec = Path(__file__).resolve().parents[1] / "specs" / "finite_horizon.yaml"
+    result = rlcli.solve(spec, overrides=["problem.horizon=20"])
+    console = Console(record=True, width=width, color_system=None, file=io.StringIO())
+    console.print(finite_horizon(result, width))
+    text = console.export_text()
+    lines = text.splitlines()
+    assert max(len(line) for line in lines) <= width
+    header = next(line for line in lines if "k=0" in line)
+    assert "k=20" in header and "k=…" not in header and "sta…" not in header
+    assert "96.25" in text and "order2" in text
+    shown = re.findall(r"k=(\d+)", header)
+    assert len(shown) >= (4 if width >= 80 else 3)

@@ -64,7 +64,7 @@ def body(result: Result, width: int = 80) -> RenderableType:
 
         return game_summary(result)
     if m.horizon is not None and result.solution.values.ndim == 2:
-        return finite_horizon(result)
+        return finite_horizon(result, width)
     parts: list[RenderableType] = []
     if m.grid is not None:
         probs = result.solution.policy_probabilities  # if given, the arrows show π itself
@@ -139,28 +139,47 @@ def summary(result: Result) -> RenderableType:
     return Group(stats, actions, picks, histogram(V, bins=10))
 
 
-def finite_horizon(result: Result) -> RenderableType:
+def stage_columns(widths: list[int], first: int, available: int) -> list[int]:
+    """Which stages k = 0..N to show: all if they fit in ``available`` columns (and there are at
+    most MAX_STAGE_COLUMNS), else the first and the last ones with −1 (an "…" column) between,
+    as many as fit. ``widths[k]`` is the text width of stage k's column, ``first`` that of the
+    state column; each column costs 3 more (padding and its border), the table 1."""
+    n = len(widths)
+
+    def cost(shown: list[int]) -> int:
+        return 1 + first + 3 + sum((1 if k < 0 else widths[k]) + 3 for k in shown)
+
+    if n <= MAX_STAGE_COLUMNS and cost(list(range(n))) <= available:
+        return list(range(n))
+    best = [0, -1, n - 1]
+    for count in range(2, min(n - 1, MAX_STAGE_COLUMNS) + 1):
+        head = (count + 1) // 2
+        shown = [*range(head), -1, *range(n - (count - head), n)]
+        if cost(shown) > available:
+            break
+        best = shown
+    return best
+
+
+def finite_horizon(result: Result, width: int = 80) -> RenderableType:
     s, m = result.solution, result.model
     N = m.horizon or 0
-    stages = list(range(N + 1))
-    if len(stages) > MAX_STAGE_COLUMNS:
-        half = MAX_STAGE_COLUMNS // 2
-        stages = [*stages[:half], -1, *stages[-half:]]
     parts: list[RenderableType] = []
     if m.n_states <= FULL_TABLE_STATES:
+        # Each cell is V_k(x) over μ_k(x): the columns are as wide as their widest line, so
+        # the stages shown are chosen to fit the console (never truncated headers or numbers).
+        cell = [[fmt(s.values[k, i])
+                 + ("" if k == N or s.policy[k, i] < 0 else f"\n{m.actions[int(s.policy[k, i])]}")
+                 for i in range(m.n_states)] for k in range(N + 1)]
+        widths = [max(len(f"k={k}"), *(len(line) for c in cell[k] for line in c.split("\n")))
+                  for k in range(N + 1)]
+        stages = stage_columns(widths, max(len("state"), *(len(str(x)) for x in m.states)), width)
         table = Table(title="V_k(x) and μ_k(x) by stage k", title_justify="left")
-        table.add_column("state")
+        table.add_column("state", no_wrap=True)
         for k in stages:
-            table.add_column("…" if k < 0 else f"k={k}", justify="right")
+            table.add_column("…" if k < 0 else f"k={k}", justify="right", no_wrap=True)
         for i, name in enumerate(m.states):
-            cells = []
-            for k in stages:
-                if k < 0:
-                    cells.append("…")
-                    continue
-                act = "" if k == N or s.policy[k, i] < 0 else f" {m.actions[int(s.policy[k, i])]}"
-                cells.append(fmt(s.values[k, i]) + act)
-            table.add_row(str(name), *cells)
+            table.add_row(str(name), *("…" if k < 0 else cell[k][i] for k in stages))
         parts.append(table)
     else:
         parts.append(Text(f"V_0: min {fmt(s.values[0].min())}, mean {fmt(s.values[0].mean())}, "
@@ -213,9 +232,10 @@ def learning(result: Result) -> RenderableType:
         count = extras["seeds"]["count"]
         label = f"return (mean of {count} seeds)" if count > 1 else "return"
         series = {label: smooth(mean, window)}
-        if count > 1:
-            series["+ std"] = smooth(mean + spread, window)
-            series["− std"] = smooth(mean - spread, window)
+        if count > 1:  # the band, clipped to the returns observed (mean ± std can pass them)
+            lo, hi = extras.get("return_range", (-np.inf, np.inf))
+            series["+ std"] = np.clip(smooth(mean + spread, window), lo, hi)
+            series["− std"] = np.clip(smooth(mean - spread, window), lo, hi)
         title = "learning curve" + (f" (moving average over {window} episodes)"
                                     if window > 1 else "")
         parts.append(Panel(line_chart(series, width=70, height=10, x_label="episode",
