@@ -365,6 +365,9 @@ def solve(
         raise SolverError(f"numerical breakdown in a linear solve ({exc}); rescale the problem "
                           "(rewards, costs, matrices, initial state)") from None
     ensure_finite(solution)
+    add = PROBLEMS[loaded.spec.problem.kind].result_extras
+    if add is not None:
+        solution = replace(solution, extras={**solution.extras, **add(prepared.model, solution)})
     return Result(loaded.spec, prepared.model, solution, time.perf_counter() - start)
 
 

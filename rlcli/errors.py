@@ -62,6 +62,11 @@ def format_issue(issue: Issue, location: str = "") -> str:
 
 
 def did_you_mean(name: object, choices: Any) -> str:
-    """`` did you mean 'x'?`` when a close name exists, else an empty string."""
-    close = difflib.get_close_matches(str(name), [str(c) for c in choices], n=1, cutoff=0.6)
+    """`` did you mean 'x'?`` when a close name exists, else an empty string.
+
+    A name that differs only in case wins (``Qn`` → ``QN``, not ``Q``); else difflib's closest.
+    """
+    names = [str(c) for c in choices]
+    same = [c for c in names if c.casefold() == str(name).casefold()]
+    close = same or difflib.get_close_matches(str(name), names, n=1, cutoff=0.6)
     return f"; did you mean '{close[0]}'?" if close else ""

@@ -15,11 +15,13 @@ from pathlib import Path
 import pytest
 
 CLI = [sys.executable, "-c", "from rlcli.cli import main; main()"]
-# Value iteration on a large random MDP with γ close to 1 and a tight tolerance: each sweep takes
-# milliseconds and thousands are needed, so the run lasts far longer than the tests wait.
+# Value iteration on a large deterministic random MDP (one successor: no mixing speeds the
+# bounds up) with γ close to 1: the bound shrinks by γ per sweep of milliseconds, so reaching the
+# tolerance (well above the rounding floor, about 3e-6 here) takes millions of sweeps — far longer
+# than the tests wait.
 SLOW_EXACT = """name: slow
-problem: {kind: random, states: 200000, actions: 4, successors: 5, discount: 0.99999}
-solver: {algorithm: value_iteration, tolerance: 1.0e-12, max_iterations: 1000000}
+problem: {kind: random, states: 200000, actions: 4, successors: 1, discount: 0.99999}
+solver: {algorithm: value_iteration, tolerance: 1.0e-3, max_iterations: 10000000}
 """
 # Q-learning with a budget of ten million episodes: minutes of work.
 SLOW_LEARNER = """name: slow-learner
@@ -61,9 +63,9 @@ def test_an_interrupted_exact_solve_writes_its_certified_bound(tmp_path: Path, s
     assert code == 130, err
     data = json.loads(out.read_text(encoding="utf-8"))
     assert data["converged"] is False and data["interrupted"] is True
-    assert data["message"].startswith("interrupted; ")
+    assert data["stop_reason"] == "interrupted" and data["message"].startswith("interrupted; ")
     # the bound is the one certified at the last sweep, as in every trace row
-    assert data["error_bound"] == data["trace"][-1]["error_bound"] > 1e-12
+    assert data["error_bound"] == data["trace"][-1]["error_bound"] > 1e-3
     assert data["iterations"] == len(data["trace"]) >= 1
     assert "Traceback" not in err and "interrupted" in err
     only_result_file(tmp_path)
@@ -75,6 +77,7 @@ def test_an_interrupted_learner_writes_the_tables_so_far(tmp_path: Path) -> None
     assert code == 130, err
     data = json.loads(out.read_text(encoding="utf-8"))
     assert data["converged"] is False and data["interrupted"] is True
+    assert data["stop_reason"] == "interrupted"
     assert 0 < data["episodes"] < 10_000_000
     assert data["seeds"]["count"] == 2 and len(data["q_values"]) == 64
     assert data["policy_value"] is None or data["policy_value"] <= data["optimal_value"] + 1e-9
@@ -99,7 +102,7 @@ def test_a_second_interrupt_stops_at_once(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("how", ["option", "spec"])
 def test_a_time_limit_stops_with_the_result_so_far(tmp_path: Path, how: str) -> None:
-    text = SLOW_EXACT.replace("max_iterations: 1000000}", "max_iterations: 1000000, "
+    text = SLOW_EXACT.replace("max_iterations: 10000000}", "max_iterations: 10000000, "
                               "time_limit: 1.5}") if how == "spec" else SLOW_EXACT
     extra = ("--time-limit", "1.5") if how == "option" else ()
     process, out = start(tmp_path, text, *extra)
@@ -107,6 +110,7 @@ def test_a_time_limit_stops_with_the_result_so_far(tmp_path: Path, how: str) -> 
     assert process.returncode == 3, err
     data = json.loads(out.read_text(encoding="utf-8"))
     assert data["converged"] is False and "interrupted" not in data
+    assert data["stop_reason"] == "time_limit"
     assert data["message"].startswith("stopped at time_limit=1.5 s; ")
     assert "not converged: stopped at time_limit=1.5 s" in err
     only_result_file(tmp_path)
@@ -117,5 +121,6 @@ def test_a_learner_time_limit(tmp_path: Path) -> None:
     _, err = process.communicate(timeout=120)
     assert process.returncode == 3, err
     data = json.loads(out.read_text(encoding="utf-8"))
-    assert data["converged"] is False and data["message"].startswith("stopped at time_limit=2 s")
+    assert data["converged"] is False and data["stop_reason"] == "time_limit"
+    assert data["message"].startswith("stopped at time_limit=2 s")
     assert 0 < data["episodes"] < 10_000_000

@@ -64,6 +64,9 @@ class ProblemKind:
     build: Callable[[Any, int], Model]  # (validated section, the spec's seed) -> model
     family: str  # ``Model.family`` of what it builds: which solvers apply
     summary: str
+    # What a result of this kind adds to its JSON, from the model and the solver's solution
+    # (e.g. Tic-Tac-Toe's win / draw / loss probabilities); None: nothing.
+    result_extras: Callable[[Any, Any], dict[str, Any]] | None = None
 
 
 # kind -> (module in rlcli.problems, the ProblemKind's name there): adding a kind is one module

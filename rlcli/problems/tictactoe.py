@@ -26,7 +26,7 @@ from __future__ import annotations
 import functools
 from collections.abc import Mapping
 from types import MappingProxyType
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import Field
@@ -271,6 +271,17 @@ def outcome_probabilities(model: FiniteMDP, policy: np.ndarray) -> dict[str, flo
     return out
 
 
+def result_extras(model: FiniteMDP, solution: Any) -> dict[str, Any]:
+    """What a tictactoe result adds to its JSON: ``outcome_probabilities`` {win, draw, loss,
+    playing} from p(x0) under the solution's policy — π(u | x) where the solver gives one (soft
+    value iteration, policy evaluation), else its deterministic (or per-stage) policy, which for
+    a learner is seed 0's greedy policy."""
+    probs = solution.policy_probabilities
+    got = outcome_probabilities(model, solution.policy if probs is None else probs)
+    return {"outcome_probabilities": {k: got[k] for k in ("win", "draw", "loss", "playing")}}
+
+
 KIND = ProblemKind(
-    "tictactoe", TictactoeProblem, build, "finite", "Tic-Tac-Toe against a fixed opponent"
+    "tictactoe", TictactoeProblem, build, "finite", "Tic-Tac-Toe against a fixed opponent",
+    result_extras=result_extras,
 )

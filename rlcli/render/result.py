@@ -64,19 +64,28 @@ def body(result: Result, width: int = 80) -> RenderableType:
 
         return game_summary(result)
     if m.horizon is not None and result.solution.values.ndim == 2:
-        return finite_horizon(result)
+        return finite_horizon(result, width)
     parts: list[RenderableType] = []
     if m.grid is not None:
+        probs = result.solution.policy_probabilities  # if given, the arrows show π itself
         parts.append(grid_picture(list(m.grid), result.solution.values,
+                                  None if probs is not None else
                                   np.where(result.solution.policy < 0, 0, result.solution.policy),
-                                  action_names=tuple(m.actions),
-                                  policy_probabilities=result.solution.policy_probabilities,
+                                  action_names=tuple(m.actions), policy_probabilities=probs,
                                   max_width=width))
     if m.n_states <= FULL_TABLE_STATES and m.grid is None:
         parts.append(value_table(result))
     elif m.n_states > FULL_TABLE_STATES:
         parts.append(summary(result))
     return Group(*parts)
+
+
+def action_label(result: Result, i: int) -> str:
+    """The policy's action in state i, or why there is none (terminal, or π randomizes there)."""
+    u, m = int(result.solution.policy[i]), result.finite
+    if u >= 0:
+        return str(m.actions[u])
+    return "terminal" if m.terminal[i] else "stochastic"
 
 
 def value_table(result: Result) -> Table:
@@ -90,7 +99,7 @@ def value_table(result: Result) -> Table:
     for a in m.actions:
         table.add_column(f"Q(·,{a})" if probs is None else f"Q / π({a})", justify="right")
     for i, name in enumerate(m.states):
-        act = "terminal" if s.policy[i] < 0 else m.actions[int(s.policy[i])]
+        act = action_label(result, i)
         cells = []
         for j in range(m.n_actions):
             cell = fmt(q[i, j]) if q is not None else ""
@@ -109,45 +118,68 @@ def summary(result: Result) -> RenderableType:
     for col in ("min V", "mean V", "max V", "V at p(x0)"):
         stats.add_column(col, justify="right")
     stats.add_row(fmt(V.min()), fmt(V.mean()), fmt(V.max()), fmt(float(m.initial @ V)))
-    counts = np.bincount(s.policy[s.policy >= 0], minlength=m.n_actions)
+    counts = [str(c) for c in np.bincount(s.policy[s.policy >= 0], minlength=m.n_actions)]
     actions = Table(title="policy: states per action", title_justify="left")
     for a in m.actions:
         actions.add_column(str(a), justify="right")
-    actions.add_row(*[str(c) for c in counts])
+    randomized = int(((s.policy < 0) & ~m.terminal).sum())
+    if randomized:
+        actions.add_column("stochastic", justify="right")
+        counts.append(str(randomized))
+    actions.add_row(*counts)
     picks = Table(title="first and best states", title_justify="left")
     for col in ("", "state", "V", "policy"):
         picks.add_column(col)
     best = np.argsort(-V, kind="stable")[:5]
     for label, idx in (("first", range(min(5, m.n_states))), ("best", best)):
         for i in idx:
-            act = "terminal" if s.policy[i] < 0 else m.actions[int(s.policy[i])]
+            act = action_label(result, int(i))
             picks.add_row(label, str(m.states[int(i)]), fmt(V[i]), act)
             label = ""
     return Group(stats, actions, picks, histogram(V, bins=10))
 
 
-def finite_horizon(result: Result) -> RenderableType:
+def stage_columns(widths: list[int], first: int, available: int) -> list[int]:
+    """Which stages k = 0..N to show: all if they fit in ``available`` columns (and there are at
+    most MAX_STAGE_COLUMNS), else the first and the last ones with −1 (an "…" column) between,
+    as many as fit. ``widths[k]`` is the text width of stage k's column, ``first`` that of the
+    state column; each column costs 3 more (padding and its border), the table 1."""
+    n = len(widths)
+
+    def cost(shown: list[int]) -> int:
+        return 1 + first + 3 + sum((1 if k < 0 else widths[k]) + 3 for k in shown)
+
+    if n <= MAX_STAGE_COLUMNS and cost(list(range(n))) <= available:
+        return list(range(n))
+    best = [0, -1, n - 1]
+    for count in range(2, min(n - 1, MAX_STAGE_COLUMNS) + 1):
+        head = (count + 1) // 2
+        shown = [*range(head), -1, *range(n - (count - head), n)]
+        if cost(shown) > available:
+            break
+        best = shown
+    return best
+
+
+def finite_horizon(result: Result, width: int = 80) -> RenderableType:
     s, m = result.solution, result.finite
     N = m.horizon or 0
-    stages = list(range(N + 1))
-    if len(stages) > MAX_STAGE_COLUMNS:
-        half = MAX_STAGE_COLUMNS // 2
-        stages = [*stages[:half], -1, *stages[-half:]]
     parts: list[RenderableType] = []
     if m.n_states <= FULL_TABLE_STATES:
+        # Each cell is V_k(x) over μ_k(x): the columns are as wide as their widest line, so
+        # the stages shown are chosen to fit the console (never truncated headers or numbers).
+        cell = [[fmt(s.values[k, i])
+                 + ("" if k == N or s.policy[k, i] < 0 else f"\n{m.actions[int(s.policy[k, i])]}")
+                 for i in range(m.n_states)] for k in range(N + 1)]
+        widths = [max(len(f"k={k}"), *(len(line) for c in cell[k] for line in c.split("\n")))
+                  for k in range(N + 1)]
+        stages = stage_columns(widths, max(len("state"), *(len(str(x)) for x in m.states)), width)
         table = Table(title="V_k(x) and μ_k(x) by stage k", title_justify="left")
-        table.add_column("state")
+        table.add_column("state", no_wrap=True)
         for k in stages:
-            table.add_column("…" if k < 0 else f"k={k}", justify="right")
+            table.add_column("…" if k < 0 else f"k={k}", justify="right", no_wrap=True)
         for i, name in enumerate(m.states):
-            cells = []
-            for k in stages:
-                if k < 0:
-                    cells.append("…")
-                    continue
-                act = "" if k == N or s.policy[k, i] < 0 else f" {m.actions[int(s.policy[k, i])]}"
-                cells.append(fmt(s.values[k, i]) + act)
-            table.add_row(str(name), *cells)
+            table.add_row(str(name), *("…" if k < 0 else cell[k][i] for k in stages))
         parts.append(table)
     else:
         parts.append(Text(f"V_0: min {fmt(s.values[0].min())}, mean {fmt(s.values[0].mean())}, "
@@ -200,9 +232,10 @@ def learning(result: Result) -> RenderableType:
         count = extras["seeds"]["count"]
         label = f"return (mean of {count} seeds)" if count > 1 else "return"
         series = {label: smooth(mean, window)}
-        if count > 1:
-            series["+ std"] = smooth(mean + spread, window)
-            series["− std"] = smooth(mean - spread, window)
+        if count > 1:  # the band, clipped to the returns observed (mean ± std can pass them)
+            lo, hi = extras.get("return_range", (-np.inf, np.inf))
+            series["+ std"] = np.clip(smooth(mean + spread, window), lo, hi)
+            series["− std"] = np.clip(smooth(mean - spread, window), lo, hi)
         title = "learning curve" + (f" (moving average over {window} episodes)"
                                     if window > 1 else "")
         parts.append(Panel(line_chart(series, width=70, height=10, x_label="episode",

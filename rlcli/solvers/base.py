@@ -32,6 +32,7 @@ class Solution:
         q_values: Q, shape (|U|, |X|) (action-major, as the kernels compute it); for a finite
             horizon (N, |U|, |X|); None where it is too large to keep, or has no meaning.
         policy: action index per state, -1 for terminal states; (N, |X|) for a finite horizon.
+            For an evaluated stochastic policy, -1 also where π randomizes (``deterministic_part``).
             For an LQ model, the gain K (or the gains K_k).
         policy_probabilities: π(u | x), shape (|X|, |U|), for stochastic policies.
         converged: whether the solver met its criterion. iterations: sweeps, stages or episodes.
@@ -39,7 +40,10 @@ class Solution:
             measured ‖Q − Q*‖∞.
         trace: per iteration: iteration, residual ‖BV − V‖∞, error_bound.
         message: the criterion met, in words.
-        interrupted: stopped early by SIGINT / SIGTERM; the answer is the one reached so far.
+        stop_reason: why an anytime solver stopped: "tolerance" (the bound met it),
+            "max_iterations", "rounding_floor" (the bound could no longer shrink), "time_limit"
+            or "interrupted" (SIGINT / SIGTERM: the answer is the one reached so far); None for
+            solvers that run a fixed course (exact recursions, a learner's budget spent).
         extras: solver-specific JSON-ready fields (e.g. ``rollout``).
     """
 
@@ -52,8 +56,21 @@ class Solution:
     message: str
     trace: list[dict[str, Any]] = field(default_factory=list)
     policy_probabilities: np.ndarray | None = None
-    interrupted: bool = False
+    stop_reason: str | None = None
     extras: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def interrupted(self) -> bool:
+        return self.stop_reason == "interrupted"
+
+
+def deterministic_part(probabilities: np.ndarray, live: np.ndarray) -> np.ndarray:
+    """The action of π(· | x) where it is deterministic (one action of positive probability),
+    −1 elsewhere: terminal states, and states where π randomizes — an evaluated policy's
+    ``policy``, which must never be a made-up argmax of its probabilities."""
+    support = probabilities > 0
+    single = live & (support.sum(axis=1) == 1)
+    return np.where(single, support.argmax(axis=1), -1)
 
 
 class StopSignal:

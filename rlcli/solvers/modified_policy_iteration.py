@@ -20,6 +20,7 @@ from .base import FINITE, INFINITE, ExactConfig, Solution, SolverEntry, Task
 from .checks import initial_values
 from .kernels import (
     Bellman,
+    FloorWatch,
     certify,
     contraction,
     evaluate_partially,
@@ -49,6 +50,7 @@ def solve(model: FiniteMDP, config: Config, task: Task) -> Solution:
     bound = np.inf
     mu_old: np.ndarray | None = None
     system: tuple[CSR, np.ndarray] | None = None  # (P^μ, r^μ), rebuilt when μ changes
+    watch, floor = FloorWatch(), None
     for k in range(1, config.max_iterations + 1):
         BV, mu = B.values_and_actions(B.q(V))  # policy improvement: BV = T_μ V, μ greedy in V
         V_star, bound = certify(V, BV, c, B.live)
@@ -56,6 +58,10 @@ def solve(model: FiniteMDP, config: Config, task: Task) -> Solution:
         if task.progress:
             task.progress(k, bound)
         if bound <= config.tolerance or task.stop.reason():
+            break
+        if watch.stuck(V_star, bound, BV, c):
+            assert watch.best is not None
+            V_star, bound, floor = watch.best, watch.best_bound, watch.floor
             break
         stable = mu_old is not None and np.array_equal(mu, mu_old)
         if system is None or not stable:
@@ -69,7 +75,8 @@ def solve(model: FiniteMDP, config: Config, task: Task) -> Solution:
         V = evaluate_partially(*system, BV, c, B.live, config.evaluation_sweeps, target)
         mu_old = mu
     return finish(
-        B, V_star, bound, k, trace, config, task, f"‖V−V*‖∞ ≤ {bound:.2g} after {k} improvements"
+        B, V_star, bound, k, trace, config, task, f"‖V−V*‖∞ ≤ {bound:.2g} after {k} improvements",
+        floor=floor,
     )
 
 

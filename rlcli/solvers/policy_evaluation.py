@@ -21,7 +21,7 @@ from pydantic import Field
 
 from ..models import CSR, FiniteMDP, LQModel
 from . import lq_kernels as lq
-from .base import FINITE, LQ, ExactConfig, Solution, SolverEntry, Task
+from .base import FINITE, LQ, ExactConfig, Solution, SolverEntry, Task, deterministic_part
 from .checks import initial_values
 from .evaluation import linear_policy_values, stage_values
 from .kernels import (
@@ -30,6 +30,7 @@ from .kernels import (
     certified_sweeps,
     finish,
     iterate_policy,
+    rounding_floor,
     rounding_of,
     solve_linear,
     trace_row,
@@ -52,7 +53,7 @@ def solve(model: FiniteMDP | LQModel, config: Config, task: Task) -> Solution:
     probabilities = task.policy
     B = Bellman(model)
     P_pi, r_pi = B.stochastic_system(probabilities)
-    policy = np.where(B.live, probabilities.argmax(axis=1), -1)
+    policy = deterministic_part(probabilities, B.live)  # -1 where π randomizes
     if model.horizon is not None:
         return Solution(
             values=stage_values(P_pi, r_pi, model),
@@ -65,12 +66,14 @@ def solve(model: FiniteMDP | LQModel, config: Config, task: Task) -> Solution:
             message=f"exact evaluation over {model.horizon} stages",
         )
     c = _contraction(model, P_pi)
+    floor: float | None
     if config.evaluation == "exact":
         V, residual = solve_linear(P_pi, r_pi, model.discount)
-        bound = (residual + c.rounding * float(np.abs(V).max(initial=0.0))) * (c.kappa + 1.0)
+        floor = rounding_floor(V, c)  # one solve: a bound above the tolerance cannot shrink
+        bound = residual * (c.kappa + 1.0) + floor
         trace, k = [trace_row(1, residual, bound)], 1
     else:
-        V, bound, k, trace = certified_sweeps(
+        V, bound, k, trace, floor = certified_sweeps(
             lambda V: iterate_policy(P_pi, r_pi, model.discount, V, 1),
             initial_values(model, config.initial_values),
             c,
@@ -89,6 +92,7 @@ def solve(model: FiniteMDP | LQModel, config: Config, task: Task) -> Solution:
         f"‖V−V^π‖∞ ≤ {bound:.2g} ({config.evaluation} evaluation)",
         policy=policy,
         policy_probabilities=probabilities,
+        floor=floor,
     )
 
 

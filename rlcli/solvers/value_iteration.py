@@ -43,11 +43,12 @@ def solve(model: FiniteMDP, config: Config, task: Task) -> Solution:
     if c.negative:
         return solve_negative(model, B, config, task)
     V = initial_values(model, config.initial_values)
-    V_star, bound, k, trace = certified_sweeps(
+    V_star, bound, k, trace, floor = certified_sweeps(
         lambda V: B.backup(V)[0], V, c, B.live, config, task
     )
     return finish(
-        B, V_star, bound, k, trace, config, task, f"‖V−V*‖∞ ≤ {bound:.2g} after {k} sweeps"
+        B, V_star, bound, k, trace, config, task, f"‖V−V*‖∞ ≤ {bound:.2g} after {k} sweeps",
+        floor=floor,
     )
 
 
@@ -61,7 +62,7 @@ def solve_negative(model: FiniteMDP, B: Bellman, config: Config, task: Task) -> 
     """
     V = np.zeros(B.n)
     trace = []
-    bound = np.inf
+    bound, floor = np.inf, None
     for k in range(1, config.max_iterations + 1):
         BV, _ = B.backup(V)
         residual = float(np.abs(BV - V).max(initial=0.0))
@@ -77,6 +78,9 @@ def solve_negative(model: FiniteMDP, B: Bellman, config: Config, task: Task) -> 
             task.progress(k, bound)
         if bound <= config.tolerance or task.stop.reason():
             break
+        if residual == 0.0 and np.isfinite(bound):  # BV = V in floating point: nothing changes
+            floor = bound  # any more, so this bound is the rounding floor
+            break
     return finish(
         B,
         V,
@@ -86,6 +90,7 @@ def solve_negative(model: FiniteMDP, B: Bellman, config: Config, task: Task) -> 
         config,
         task,
         f"‖V−V*‖∞ ≤ {bound:.2g} after {k} sweeps (undiscounted: V_k ≥ V* ≥ V^μ)",
+        floor=floor,
     )
 
 

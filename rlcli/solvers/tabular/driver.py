@@ -28,7 +28,7 @@ import numpy as np
 from ...errors import Issue, SpecError
 from ...models import FiniteMDP
 from ...sampler import Sampler
-from ..base import FINITE, INFINITE, Solution, SolverEntry, Task
+from ..base import FINITE, INFINITE, Solution, SolverEntry, Task, deterministic_part
 from ..kernels import stop_reason
 from . import measures
 from .settings import ControlConfig, EpsilonGreedy, LearnerConfig, Softmax, TraceConfig
@@ -237,6 +237,26 @@ def _estimate(s: _Seed, predicting: bool) -> np.ndarray:
     return table.T.copy()
 
 
+def _identity(i: int, s: _Seed) -> dict[str, Any]:
+    """Which learner a ``runs`` entry is: its ``index`` i among the K, and the SeedSequence of
+    its generator (``numpy.random.default_rng(numpy.random.SeedSequence(entropy,
+    spawn_key=spawn_key))`` recreates it: the spec's seed, spawned as child i)."""
+    seq = s.rng.bit_generator.seed_seq
+    entropy = getattr(seq, "entropy", None)
+    return {"index": i,
+            "seed_sequence": {"entropy": entropy if isinstance(entropy, int) else None,
+                              "spawn_key": [int(k) for k in getattr(seq, "spawn_key", ())]}}
+
+
+def _return_range(seeds: list[_Seed]) -> list[float]:
+    """[lowest, highest] return (sum of rewards) of any episode of any seed."""
+    chunks = [r for s in seeds for r in s.returns if len(r)]
+    if not chunks:
+        return [0.0, 0.0]
+    returns = np.concatenate(chunks)
+    return [float(returns.min()), float(returns.max())]
+
+
 def _solution(model: FiniteMDP, config: LearnerConfig, task: Task, seeds: list[_Seed],
               ref: measures.Reference, trace: list[dict[str, Any]],
               probabilities: np.ndarray | None) -> Solution:
@@ -250,7 +270,7 @@ def _solution(model: FiniteMDP, config: LearnerConfig, task: Task, seeds: list[_
     budget = (f"{'' if stopped is None else stop_reason(config, task) + '; '}"
               f"{episodes:,} episodes ({steps:,} steps), {who}{len(seeds)} "
               f"seed{'s' * (len(seeds) > 1)}")
-    common = {"converged": stopped is None, "interrupted": stopped == "interrupted",
+    common = {"converged": stopped is None, "stop_reason": stopped,
               "iterations": episodes, "trace": trace}
     if probabilities is not None:
         return _prediction(model, seeds, ref, probabilities, curve, budget, common)
@@ -262,7 +282,7 @@ def _prediction(model: FiniteMDP, seeds: list[_Seed], ref: measures.Reference,
                 common: dict[str, Any]) -> Solution:
     """Monte Carlo prediction: V (and Q) of the given policy against the exact V^π."""
     live = ~model.terminal
-    runs = [{"seed": i, "episodes": int(s.counters[0]), "steps": int(s.counters[1]),
+    runs = [{**_identity(i, s), "episodes": int(s.counters[0]), "steps": int(s.counters[1]),
              "value_error": measures.error(_estimate(s, True), ref, True)}
             for i, s in enumerate(seeds)]
     V = _estimate(seeds[0], True)
@@ -273,7 +293,7 @@ def _prediction(model: FiniteMDP, seeds: list[_Seed], ref: measures.Reference,
     estimated = float(model.initial @ V)
     exact = float(model.initial @ ref.values)
     extras: dict[str, Any] = {
-        "learning_curve": curve,
+        "learning_curve": curve, "return_range": _return_range(seeds),
         "seeds": {"count": len(seeds),
                   "value_error": measures.spread([r["value_error"] for r in runs]), "runs": runs},
         "estimated_value": estimated, "policy_value": exact, "value_error": error,
@@ -283,7 +303,7 @@ def _prediction(model: FiniteMDP, seeds: list[_Seed], ref: measures.Reference,
     message = (f"{budget}; ‖V−V^π‖∞ = {error:.3g} (RMS {rms:.3g}) against the exact V^π; "
                f"V(p(x0)) ≈ {estimated:.6g}, exactly {exact:.6g}")
     return Solution(values=np.where(live, V, 0.0), q_values=Q,
-                    policy=np.where(live, probabilities.argmax(axis=1), -1),
+                    policy=deterministic_part(probabilities, live),  # -1: π randomizes
                     policy_probabilities=probabilities, error_bound=error, message=message,
                     extras=extras, **common)
 
@@ -298,13 +318,13 @@ def _control(model: FiniteMDP, seeds: list[_Seed], ref: measures.Reference,
         Q_s = np.where(~model.available, -np.inf, _estimate(s, False))
         got = measures.control_measures(model, Q_s, ref)
         scored.append((Q_s, got))
-        runs.append({"seed": i, "episodes": int(s.counters[0]), "steps": int(s.counters[1]),
-                     "policy_value": got["policy_value"], "q_error": got["q_error"],
+        runs.append({**_identity(i, s), "episodes": int(s.counters[0]),
+                     "steps": int(s.counters[1]), "policy_value": got["policy_value"], "q_error": got["q_error"],
                      "optimal_fraction": got["optimal_fraction"]})
     Q, best = scored[0]
     optimal = float(model.initial @ ref.values)
     extras = {
-        "learning_curve": curve,
+        "learning_curve": curve, "return_range": _return_range(seeds),
         "seeds": {"count": len(seeds),
                   **{k: measures.spread([r[k] for r in runs])
                      for k in ("policy_value", "q_error", "optimal_fraction")},
