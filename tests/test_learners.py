@@ -275,11 +275,25 @@ def test_checkpoints_do_not_change_what_is_learned(monkeypatch: pytest.MonkeyPat
     spec = dict(algorithm="sarsa_lambda", episodes=300, seeds=3, traces="replacing")
     first = solve(FROZEN_LAKE, **spec).to_dict()
     monkeypatch.setattr(driver, "CHECKPOINTS", 7)
-    monkeypatch.setattr(driver, "SYNCS", 2)
     second = solve(FROZEN_LAKE, **spec).to_dict()
     assert second["q_values"] == first["q_values"]
     assert second["learning_curve"] == first["learning_curve"]
     assert second["seeds"]["runs"] == first["seeds"]["runs"]
+
+
+@pytest.mark.parametrize("algorithm", ["q_learning", "monte_carlo", "double_q_learning"])
+def test_seeds_in_threads_learn_what_one_thread_learns(monkeypatch: pytest.MonkeyPatch,
+                                                      algorithm: str) -> None:
+    """Seeds run in threads over the cores (the kernels release the GIL); the JSON is the same,
+    byte for byte apart from the time, as one thread running them one after another."""
+    spec = dict(algorithm=algorithm, episodes=2000, seeds=6)
+    threaded = solve(FROZEN_LAKE, **spec).to_json()
+    monkeypatch.setattr(driver, "_cores", lambda: 4)  # more threads than this machine's cores
+    more = solve(FROZEN_LAKE, **spec).to_json()
+    monkeypatch.setattr(driver, "_cores", lambda: 0)  # none: every seed on the calling thread
+    sequential = solve(FROZEN_LAKE, **spec).to_json()
+    assert without_wall_time(threaded) == without_wall_time(sequential)
+    assert without_wall_time(more) == without_wall_time(sequential)
 
 
 def test_a_step_budget_is_exact() -> None:

@@ -8,7 +8,8 @@ loops of ``rlcli.solvers.tabular.kernels`` (imported when a learner runs, so the
 never pays for numba). Since the model *is* known, the result also says how good the answer
 is, exactly (``rlcli.solvers.tabular.measures``).
 
-Seeds. ``seeds: K`` runs K independent learners in one process. Their generators are
+Seeds. ``seeds: K`` runs K independent learners in one process, in threads over the machine's
+cores (the compiled loops release the GIL); their generators are
 ``rng.spawn(K)`` of the run's generator (itself made from the spec's seed), so seed i of a
 K-seed run is the same learner for every K ≥ i + 1, and the JSON is the same for the same spec.
 ``q_values``, ``policy``, ``values`` and the top-level measures are seed 0's — a table one
@@ -20,6 +21,9 @@ the run with the tables learned so far, scored like a finished run.
 
 from __future__ import annotations
 
+import os
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -33,9 +37,14 @@ from ..kernels import stop_reason
 from . import measures
 from .settings import ControlConfig, EpsilonGreedy, LearnerConfig, Softmax, TraceConfig
 
-# Progress reports, trace rows and ‖Q − Q*‖∞ measurements per run.
+# Progress reports, trace rows and ‖Q − Q*‖∞ measurements per run; also where a run may stop.
 CHECKPOINTS = 50
-SYNCS = 5  # the other seeds catch up with seed 0 this many times per run
+
+
+def _cores() -> int:
+    """The cores this process may run on."""
+    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return cores or 1
 
 
 @dataclass(frozen=True)
@@ -84,6 +93,7 @@ class _Seed:
     counters: np.ndarray = field(default_factory=lambda: np.zeros(2, np.int64))  # episodes, steps
     returns: list[np.ndarray] = field(default_factory=list)
     lengths: list[np.ndarray] = field(default_factory=list)
+    scratch: list[np.ndarray] = field(default_factory=list)  # Monte Carlo's episode buffers
 
 
 def _encode(schedule: Any) -> np.ndarray:
@@ -139,10 +149,8 @@ def learn(model: FiniteMDP, config: LearnerConfig, task: Task, rule: Rule) -> So
     alpha = _encode(config.alpha)
     policy_cdf = np.ones((1, 1)) if probabilities is None else np.cumsum(probabilities, axis=1)
     double = rule.target == "double_q"
-    seeds = [_new_seed(g, n, m, config.initial_q, rule.kernel, double)
+    seeds = [_new_seed(g, n, m, config.initial_q, rule.kernel, double, config.max_steps)
              for g in task.rng.spawn(config.seeds)]
-    buffers = [np.zeros(config.max_steps, np.int64), np.zeros(config.max_steps, np.int64),
-               np.zeros(config.max_steps)] if rule.kernel == "mc" else []
     target = {"sarsa": tk.SARSA, "q_learning": tk.Q_LEARNING, "expected_sarsa": tk.EXPECTED_SARSA,
               "double_q": tk.DOUBLE_Q, "none": 0}[rule.target]
     lam, traces = 0.0, tk.NO_TRACES
@@ -173,31 +181,47 @@ def learn(model: FiniteMDP, config: LearnerConfig, task: Task, rule: Rule) -> So
                     s.rng, s.Q, s.N, s.visits, s.R_count, s.V, s.V_count, *common, policy_cdf,
                     model.discount, config.max_steps, explore_kind, explore, ucb_c, alpha,
                     by_steps, float(total), s.counters, stop_episodes, stop_steps, hard,
-                    out_return, out_length, *buffers)
+                    out_return, out_length, *s.scratch)
             s.returns.append(out_return[:got])
             s.lengths.append(out_length[:got])
 
-    # Seed 0 stops at every checkpoint (its trace row: ‖Q − Q*‖∞ so far); the others at a few
-    # of them only, since each kernel call costs some microseconds of dispatch.
+    # Every seed stops at each checkpoint (and there polls ``task.stop``); seed 0 also records a
+    # trace row there: ‖Q − Q*‖∞ so far. The other seeds run meanwhile in threads — the kernels
+    # release the GIL — and each seed's numbers are the same however the seeds are scheduled.
     chunks = min(CHECKPOINTS, total)
     stops = [-(-total * i // chunks) for i in range(1, chunks + 1)]  # ceil(total·i/chunks)
-    sync = set(stops[len(stops) - 1::-max(1, chunks // SYNCS)])
-    trace: list[dict[str, float]] = []
-    previous = _estimate(seeds[0], predicting)
-    for stop in stops:
-        for s in seeds if stop in sync else seeds[:1]:
+
+    def run(s: _Seed, after: Callable[[], None] | None = None) -> None:
+        for stop in stops:
             advance(s, stop)
+            if after is not None:
+                after()
+            if task.stop.reason():
+                return
+
+    trace: list[dict[str, Any]] = []
+    previous = [_estimate(seeds[0], predicting)]
+
+    def record() -> None:
         now = _estimate(seeds[0], predicting)
         error = measures.error(now, reference, predicting)
+        change = np.abs(now[reference.mask] - previous[0][reference.mask]).max(initial=0.0)
         trace.append({"iteration": int(seeds[0].counters[0]), "steps": int(seeds[0].counters[1]),
-                      "residual": float(np.abs(now[reference.mask] - previous[reference.mask]).max(
-                          initial=0.0)),
-                      "error_bound": error})
-        previous = now
+                      "residual": float(change), "error_bound": error})
+        previous[0] = now
         if task.progress:
             task.progress(int(seeds[0].counters[0]), error)
-        if task.stop.reason():
-            break
+
+    workers = min(len(seeds) - 1, _cores())
+    if workers <= 0:
+        for s in seeds:
+            run(s, record if s is seeds[0] else None)
+    else:
+        with ThreadPoolExecutor(workers, thread_name_prefix="rlcli-seed") as pool:
+            others = [pool.submit(run, s) for s in seeds[1:]]
+            run(seeds[0], record)
+            for done in others:
+                done.result()
     return _solution(model, config, task, seeds, reference, trace, probabilities)
 
 
@@ -215,12 +239,15 @@ def _exploration(config: LearnerConfig, predicting: bool) -> tuple[int, np.ndarr
 
 
 def _new_seed(rng: np.random.Generator, n: int, m: int, q0: float, kernel: str,
-              double: bool) -> _Seed:
+              double: bool, max_steps: int = 1) -> _Seed:
     Q = np.full((n, m), float(q0))
     s = _Seed(rng, Q, np.zeros((n, m), np.int64), np.zeros(n, np.int64))
     if kernel == "mc":
         s.V, s.V_count = np.full(n, float(q0)), np.zeros(n, np.int64)
         s.R_count = np.zeros((n, m), np.int64)
+        # the episode Monte Carlo walks backwards: states, inputs, rewards
+        s.scratch = [np.zeros(max_steps, np.int64), np.zeros(max_steps, np.int64),
+                     np.zeros(max_steps)]
     elif double:
         s.Q2, s.Qb = Q.copy(), Q.copy()
     else:  # the kernel's signature needs a second table; a 1×1 placeholder is never read

@@ -6,6 +6,9 @@ CLI's start-up never pays for numba. Every function here is plain Python that nu
 (``@njit(cache=True)``: once per machine, then loaded from ``__pycache__``); without numba the
 same code runs uncompiled, slowly but with identical results.
 
+Threads. The episode loops release the GIL (``nogil``): the driver runs several seeds at once
+on the machine's cores, each seed's state (tables, counters, generator) its own.
+
 Randomness. The kernels draw from a ``numpy.random.Generator`` passed in, through its
 ``random()`` (numba calls the generator's own bit generator, so compiled and uncompiled code
 see the same stream and leave the generator in the same state). Each seed has its own
@@ -205,7 +208,7 @@ def expected_value(Q, N, visits, avail_idx, n_avail, x, kind, param, c):
     return mean / ties
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def td_episodes(
     rng,
     Q,
@@ -406,7 +409,7 @@ def td_episodes(
     return recorded
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def mc_episodes(
     rng,
     Q,
