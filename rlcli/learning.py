@@ -14,6 +14,30 @@ Seeds. ``seeds: K`` runs K independent learners in one process. Their generators
 K-seed run is the same learner for every K ≥ i + 1, and the JSON is the same for the same spec.
 ``q_values``, ``policy``, ``values`` and the top-level measures are seed 0's — a table one
 learner actually learned — and ``seeds`` holds the spread of the measures over all K.
+
+Defaults. A spec that names only an algorithm and a budget must learn. Shared by every control
+learner: ε-greedy with ε falling linearly from 0.2 to 0.02 over the whole budget, and (TD
+methods) α falling linearly from 0.2 to 0.01 over the whole budget; ``sarsa_lambda`` and
+``q_lambda`` add λ = 0.7 with replacing traces; Monte Carlo control is first-visit with
+α = 1/N(x, u)^0.6 (``rlcli.solvers.monte_carlo``). Measured on slippery Frozen Lake 4×4 (γ = 0.99,
+20,000 episodes, 16 seeds; ``tests/test_learner_defaults.py``), every learner's greedy policy is
+then worth ≥ 0.98·V* in the median (the old defaults — ε = 0.1, α = 0.1, λ = 0.9 with
+accumulating traces, every-visit Monte Carlo with α = 1/N — gave medians from 0.25·V*, SARSA(λ),
+to 1.0·V*, Q-learning, with one seed at 0). Why each choice:
+
+- ε decays (a GLIE schedule, Singh et al. 2000): on-policy learners (SARSA, expected SARSA,
+  SARSA(λ), Monte Carlo) learn the value of the ε-greedy policy they follow, so a constant ε
+  leaves their greedy policy that of the best ε-soft policy (on Frozen Lake ε = 0.1 gives
+  0.982·V*, on Cliff Walking the safe path), and ε → 0.02 brings it to π*. It starts at 0.2, not
+  1: ties among the initial Q values already make the first episodes random, a uniformly random
+  walk wastes budget, and Monte Carlo averages those walks' poor returns into Q. It decays over
+  the whole budget so that rarely taken inputs keep being re-tried until the end.
+- α decays: a constant α leaves Q fluctuating by O(α) around its fixed point, enough to flip
+  greedy inputs whose values differ by less (on Frozen Lake with α = 0.1, one Q-learning seed in
+  64 ended with a greedy policy worth 0 and a fifth of double Q-learning's were below 0.5·V*);
+  0.2 early moves fast, 0.01 at the end averages over ~100 targets. Monte Carlo's full returns
+  are far noisier than TD targets and get 1/N^0.6 instead (``rlcli.solvers.monte_carlo``).
+- Traces: see ``TraceConfig``.
 """
 
 from __future__ import annotations
@@ -38,6 +62,9 @@ CHECKPOINTS = 50
 SYNCS = 5  # the other seeds catch up with seed 0 this many times per run
 # Q* and V^π are computed to this certified accuracy.
 EXACT_TOLERANCE = 1e-10
+# The budget-only defaults (see the module docstring): ε and α fall linearly over the whole budget.
+DEFAULT_EPSILON = {"kind": "linear", "start": 0.2, "end": 0.02}
+DEFAULT_ALPHA = {"kind": "linear", "start": 0.2, "end": 0.01}
 # An input is optimal in x when Q*(x, u) ≥ V*(x) − OPTIMAL_TOLERANCE·max(1, ‖V*‖∞): exact ties
 # (e.g. Frozen Lake's symmetric moves) are ties, and Q* is known far better than this.
 OPTIMAL_TOLERANCE = 1e-6
@@ -123,8 +150,11 @@ class EpsilonGreedy(Strict):
     one (ties broken at random)."""
 
     kind: Literal["epsilon_greedy"]
-    epsilon: Schedule = Field(ConstantSchedule(kind="constant", value=0.1),
-                              description="ε ∈ [0, 1]: a number or a schedule.")
+    epsilon: Schedule = Field(
+        LinearSchedule.model_validate(DEFAULT_EPSILON),
+        description="ε ∈ [0, 1]: a number or a schedule. Default: linear from 0.2 to 0.02 over "
+                    "the whole budget — on-policy learners learn the value of the ε-greedy policy "
+                    "they follow, so ε must fall for their greedy policy to approach π*.")
 
     @field_validator("epsilon")
     @classmethod
@@ -170,9 +200,12 @@ class LearnerConfig(Strict):
         description="Time limit of an episode: a truncation (bootstrapped), not a termination.")
     seeds: Annotated[int, Field(ge=1, le=MAX_SEEDS, strict=True)] = Field(
         1, description="Independent learners run together; the result reports their spread.")
-    alpha: RateSchedule = Field(ConstantSchedule(kind="constant", value=0.1),
-                                description="Step size α ∈ (0, 1]: a number, a schedule, or "
-                                            "{kind: visits} for 1/N(x, u).")
+    alpha: RateSchedule = Field(
+        LinearSchedule.model_validate(DEFAULT_ALPHA),
+        description="Step size α ∈ (0, 1]: a number, a schedule, or {kind: visits} for "
+                    "1/N(x, u). Default: linear from 0.2 to 0.01 over the whole budget — fast "
+                    "at first, then averaging, so that Q settles instead of fluctuating by O(α) "
+                    "(Monte Carlo: 1/N(x, u)^0.6).")
     initial_q: Real = Field(0.0, description="Q at the start (above the optimum: optimistic).")
 
     @field_validator("alpha")
@@ -199,17 +232,25 @@ class ControlConfig(LearnerConfig):
     exploration: Exploration = Field(
         EpsilonGreedy.model_validate({"kind": "epsilon_greedy"}),
         description="{kind: epsilon_greedy, epsilon}, {kind: softmax, temperature} or "
-                    "{kind: ucb, c}; default ε-greedy with ε = 0.1.")
+                    "{kind: ucb, c}; default ε-greedy with ε falling linearly from 0.2 to 0.02 "
+                    "over the whole budget.")
 
 
 class TraceConfig(ControlConfig):
     """A learner with eligibility traces (Sutton & Barto 2018 ch. 12)."""
 
     trace_decay: Annotated[Real, Field(ge=0.0, le=1.0)] = Field(
-        0.9, description="λ ∈ [0, 1]: 0 is the one-step method, 1 approaches Monte Carlo.")
+        0.7, description="λ ∈ [0, 1]: 0 is the one-step method, 1 approaches Monte Carlo. "
+                         "Default 0.7: λ near 1 inherits Monte Carlo's variance (on slippery "
+                         "Frozen Lake, λ = 0.9 with accumulating traces left a third of "
+                         "SARSA(λ)'s seeds below 0.95·V*); λ from 0.5 to 0.8 learned as well "
+                         "as one-step TD or better, with either kind of trace.")
     traces: Literal["accumulating", "replacing"] = Field(
-        "accumulating",
-        description="e(x, u) += 1 on a visit (accumulating) or e(x, u) = 1 (replacing).")
+        "replacing",
+        description="e(x, u) += 1 on a visit (accumulating) or e(x, u) = 1 (replacing, the "
+                    "default): an input that keeps the state where it is (bumping into a wall) "
+                    "builds an accumulating trace up to 1/(1 − γλ), so the step α·e can exceed "
+                    "1 and overshoot; a replacing trace keeps α·e ≤ α (Singh & Sutton 1996).")
 
 
 # --- running -------------------------------------------------------------------------------
@@ -274,6 +315,7 @@ class Method:
     method: int = 0  # td_kernels.SARSA ...
     traces: str | None = None  # "accumulating" / "replacing" for the λ methods
     trace_decay: float = 0.0
+    first_visit: bool = False  # Monte Carlo: only the first visit of a pair in an episode counts
 
 
 def learn(model: FiniteMDP, config: LearnerConfig, rng: np.random.Generator, progress: Any,
@@ -327,7 +369,7 @@ def learn(model: FiniteMDP, config: LearnerConfig, rng: np.random.Generator, pro
                     s.rng, s.Q, s.N, s.visits, s.R_count, s.V, s.V_count, *common, policy_cdf,
                     model.discount, config.max_steps, explore_kind, explore, ucb_c, alpha,
                     by_steps, float(total), s.counters, stop_episodes, stop_steps, hard,
-                    out_return, out_length, *buffers)
+                    out_return, out_length, buffers[0], buffers[1], buffers[2], method.first_visit)
             s.returns.append(out_return[:got])
             s.lengths.append(out_length[:got])
 

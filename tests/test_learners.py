@@ -66,13 +66,32 @@ def test_every_learner_is_registered_for_every_finite_mdp_kind(name: str) -> Non
 
 
 def test_defaults_follow_the_book() -> None:
-    """α = 1/N(x, u) for Monte Carlo ((3.113), the running mean), a constant 0.1 for TD; ε-greedy
-    with ε = 0.1; the default budget is 1000 episodes."""
-    mc = load({"problem": FROZEN_LAKE, "solver": {"algorithm": "monte_carlo"}}).spec.solver
-    td = load({"problem": FROZEN_LAKE, "solver": {"algorithm": "sarsa"}}).spec.solver
-    assert mc.alpha.kind == "visits" and mc.alpha.power == 1.0
-    assert td.alpha.kind == "constant" and td.alpha.value == 0.1
-    assert td.exploration.kind == "epsilon_greedy" and td.exploration.epsilon.value == 0.1
+    """The budget-only defaults (README, "Defaults"; that they learn is
+    ``test_learner_defaults.py``): ε-greedy with ε linear from 0.2 to 0.02 and, for TD, α linear
+    from 0.2 to 0.01, both over the whole budget; λ = 0.7 with replacing traces; Monte Carlo
+    control first-visit with α = 1/N^0.6, Monte Carlo prediction every-visit with the running
+    mean 1/N (3.113); the default budget is 1000 episodes."""
+    def config(algorithm: str, **extra):
+        spec = {"problem": FROZEN_LAKE, "solver": {"algorithm": algorithm, **extra}}
+        return load(spec).spec.solver
+
+    mc, td, lam = config("monte_carlo"), config("sarsa"), config("q_lambda")
+    prediction = load({"problem": FROZEN_LAKE, "policy": {"kind": "uniform"},
+                       "solver": {"algorithm": "monte_carlo_prediction"}}).spec.solver
+    assert (mc.alpha.kind, mc.alpha.power, mc.first_visit) == ("visits", 0.6, True)
+    assert (prediction.alpha.kind, prediction.alpha.power) == ("visits", 1.0)
+    assert prediction.first_visit is False
+    for c in (td, lam):
+        assert (c.alpha.kind, c.alpha.start, c.alpha.end, c.alpha.fraction) == (
+            "linear", 0.2, 0.01, 1.0)
+    for c in (mc, td, lam):
+        e = c.exploration
+        assert e.kind == "epsilon_greedy"
+        assert (e.epsilon.kind, e.epsilon.start, e.epsilon.end, e.epsilon.fraction) == (
+            "linear", 0.2, 0.02, 1.0)
+    assert (lam.trace_decay, lam.traces) == (0.7, "replacing")
+    bare = config("q_learning", exploration={"kind": "epsilon_greedy"}).exploration.epsilon
+    assert (bare.kind, bare.start, bare.end) == ("linear", 0.2, 0.02)
     assert td.budget() == (False, learning.DEFAULT_EPISODES)
     steps = load({"problem": FROZEN_LAKE, "solver": {"algorithm": "sarsa", "steps": 500}})
     assert steps.spec.solver.budget() == (True, 500)
@@ -127,7 +146,7 @@ def _run_td(fn, problem, method, traces, kind, explore, alpha, episodes=150):
     return model, s, (s.Q, s.Q2, s.N, s.counters, out_r[:got], out_l[:got], s.rng.random(3))
 
 
-def _run_mc(fn, problem, kind, explore, alpha, policy_cdf, episodes=150):
+def _run_mc(fn, problem, kind, explore, alpha, policy_cdf, episodes=150, first_visit=False):
     model, env, s = _kernel_inputs(problem, 0, mc=True)
     big = np.iinfo(np.int64).max
     out_r, out_l = np.zeros(episodes), np.zeros(episodes, np.int64)
@@ -135,8 +154,9 @@ def _run_mc(fn, problem, kind, explore, alpha, policy_cdf, episodes=150):
     got = fn(s.rng, s.Q, s.N, s.visits, s.R_count, s.V, s.V_count, env["keys"], env["indptr"],
              env["next_state"], env["reward"], env["terminal"], env["avail_idx"], env["n_avail"],
              env["init_cdf"], policy_cdf, model.discount, 60, kind, explore, 1.5, alpha, False,
-             float(episodes), s.counters, episodes, big, big, out_r, out_l, *buffers)
-    return model, s, (s.Q, s.V, s.N, s.counters, out_r[:got], out_l[:got], s.rng.random(3))
+             float(episodes), s.counters, episodes, big, big, out_r, out_l, *buffers, first_visit)
+    return model, s, (s.Q, s.V, s.N, s.R_count, s.V_count, s.counters, out_r[:got], out_l[:got],
+                      s.rng.random(3))
 
 
 EXPLORATIONS = [
@@ -176,12 +196,13 @@ def test_compiled_mc_kernel_is_the_python_code() -> None:
     cases.append((tk.FIXED, np.zeros(4), uniform))
     for kind, explore, cdf in cases:
         for alpha in ALPHAS:
-            *_, compiled = _run_mc(tk.mc_episodes, FROZEN_LAKE, kind, explore,
-                                   learning._encode(alpha), cdf)
-            *_, plain = _run_mc(tk.mc_episodes.py_func, FROZEN_LAKE, kind, explore,
-                                learning._encode(alpha), cdf)
-            for a, b in zip(compiled, plain, strict=True):
-                np.testing.assert_array_equal(a, b)
+            for first_visit in (False, True):
+                *_, compiled = _run_mc(tk.mc_episodes, FROZEN_LAKE, kind, explore,
+                                       learning._encode(alpha), cdf, first_visit=first_visit)
+                *_, plain = _run_mc(tk.mc_episodes.py_func, FROZEN_LAKE, kind, explore,
+                                    learning._encode(alpha), cdf, first_visit=first_visit)
+                for a, b in zip(compiled, plain, strict=True):
+                    np.testing.assert_array_equal(a, b)
 
 
 @pytest.mark.parametrize(("method", "traces"), TD_METHODS)
@@ -309,6 +330,36 @@ def test_a_time_limit_is_a_truncation() -> None:
               alpha={"kind": "linear", "start": 0.5, "end": 0.001})
     assert r.solution.extras["q_error"] < 0.1
     assert r.q_table()[1, 0] == pytest.approx(10.0, abs=0.1)
+
+
+# From a, `go` earns 1 and stays in a with probability ½, else ends: every visit of (a, go) in an
+# episode has a return, so every-visit and first-visit Monte Carlo count differently.
+LOOP = {"kind": "tabular", "states": ["a", "end"], "actions": ["go"], "discount": 1.0,
+        "terminal_states": ["end"], "initial": {"a": 1.0},
+        "transitions": {"a": {"go": {"a": 0.5, "end": 0.5}}}, "rewards": {"a": {"go": 1.0}}}
+
+
+@pytest.mark.parametrize("algorithm", ["monte_carlo", "monte_carlo_prediction"])
+def test_first_visit_monte_carlo_averages_one_return_per_episode(algorithm: str) -> None:
+    """With α = 1/N and γ = 1, first-visit Q(a, go) — and V(a) — is exactly the mean of the
+    episodes' returns (their sums of rewards, the learning curve), N counting episodes;
+    every-visit also averages the returns from the later visits (N counts steps), a different
+    number. Both estimate Q(a, go) = 2 (one reward, then a geometric number of ½-mean more)."""
+    def run(first_visit: bool) -> rlcli.Result:
+        spec = {"problem": LOOP, "solver": {"algorithm": algorithm, "episodes": 3000,
+                                            "alpha": {"kind": "visits"},
+                                            "first_visit": first_visit}}
+        if algorithm == "monte_carlo_prediction":
+            spec["policy"] = {"kind": "uniform"}
+        return rlcli.solve(spec)
+
+    first, every = run(True), run(False)
+    returns = [row["return"] for row in first.solution.extras["learning_curve"]]
+    assert first.q_table()[0, 0] == pytest.approx(np.mean(returns), rel=1e-12)
+    assert first.solution.values[0] == pytest.approx(np.mean(returns), rel=1e-12)
+    assert every.q_table()[0, 0] != pytest.approx(first.q_table()[0, 0], rel=1e-6)
+    for r in (first, every):
+        assert r.q_table()[0, 0] == pytest.approx(2.0, abs=0.15)
 
 
 def test_an_improper_greedy_policy_has_no_value() -> None:

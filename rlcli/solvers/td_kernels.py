@@ -441,10 +441,14 @@ def mc_episodes(
     buf_x,
     buf_u,
     buf_r,
+    first_visit=False,
 ):
-    """Every-visit Monte Carlo, (3.111)–(3.113): run an episode, then walk it backwards with
+    """Monte Carlo, (3.111)–(3.113): run an episode, then walk it backwards with
     R_k = r_k + γR_{k+1} and move Q(x_k, u_k) — and V(x_k) — towards R_k with step size α
-    (1/N(x, u): the running mean of (3.113), by default).
+    (α = 1/N(x, u) is the running mean of (3.113)). Every-visit by default, as in (3.113); with
+    ``first_visit`` only the first visit of a pair (of a state, for V) in an episode counts
+    (Sutton & Barto 2018 §5.1): N(x, u) then counts episodes, and one episode that keeps
+    returning to a pair contributes one return, not many correlated ones.
 
     ``explore_kind`` FIXED follows the policy π whose cumulative rows are ``policy_cdf``
     (prediction of V^π and Q^π); otherwise the inputs come from the exploration rule on Q
@@ -457,12 +461,20 @@ def mc_episodes(
     n = len(terminal)
     recorded = 0
     capacity = len(out_return)
+    # first visits: a pair (state) is new in this episode if its stamp is not the episode's
+    size = n if first_visit else 1
+    stamp_q = np.zeros((size, Q.shape[1] if first_visit else 1), np.int64)
+    stamp_v = np.zeros(size, np.int64)
+    first_q = np.ones(len(buf_x), np.bool_)
+    first_v = np.ones(len(buf_x), np.bool_)
+    episode = 0
     while counters[0] < stop_episodes and counters[1] < stop_steps and recorded < capacity:
         x = sample_initial(rng, init_cdf)
         G = 0.0
         t = 0
         complete = True
         done = bool(terminal[x])
+        episode += 1
         while not done and t < max_steps:
             if counters[1] >= hard_steps:
                 complete = False
@@ -492,6 +504,11 @@ def mc_episodes(
             buf_x[t] = x
             buf_u[t] = u
             buf_r[t] = r
+            if first_visit:
+                first_q[t] = stamp_q[x, u] != episode
+                first_v[t] = stamp_v[x] != episode
+                stamp_q[x, u] = episode
+                stamp_v[x] = episode
             counters[1] += 1
             t += 1
             G += r
@@ -518,10 +535,12 @@ def mc_episodes(
             xj = buf_x[j]
             uj = buf_u[j]
             ret = buf_r[j] + gamma * ret
-            R_count[xj, uj] += 1
-            Q[xj, uj] += step_size(alpha, R_count[xj, uj], k, total) * (ret - Q[xj, uj])
-            V_count[xj] += 1
-            V[xj] += step_size(alpha, V_count[xj], k, total) * (ret - V[xj])
+            if first_q[j]:
+                R_count[xj, uj] += 1
+                Q[xj, uj] += step_size(alpha, R_count[xj, uj], k, total) * (ret - Q[xj, uj])
+            if first_v[j]:
+                V_count[xj] += 1
+                V[xj] += step_size(alpha, V_count[xj], k, total) * (ret - V[xj])
         if complete:
             out_return[recorded] = G
             out_length[recorded] = t
