@@ -153,6 +153,7 @@ def learn(model: FiniteMDP, config: LearnerConfig, task: Task, rule: Rule) -> So
              for g in task.rng.spawn(config.seeds)]
     target = {"sarsa": tk.SARSA, "q_learning": tk.Q_LEARNING, "expected_sarsa": tk.EXPECTED_SARSA,
               "double_q": tk.DOUBLE_Q, "none": 0}[rule.target]
+    first_visit = bool(getattr(config, "first_visit", False))  # Monte Carlo's configs have it
     lam, traces = 0.0, tk.NO_TRACES
     if isinstance(config, TraceConfig):
         lam = config.trace_decay
@@ -181,7 +182,8 @@ def learn(model: FiniteMDP, config: LearnerConfig, task: Task, rule: Rule) -> So
                     s.rng, s.Q, s.N, s.visits, s.R_count, s.V, s.V_count, *common, policy_cdf,
                     model.discount, config.max_steps, explore_kind, explore, ucb_c, alpha,
                     by_steps, float(total), s.counters, stop_episodes, stop_steps, hard,
-                    out_return, out_length, *s.scratch)
+                    out_return, out_length, s.scratch[0], s.scratch[1], s.scratch[2],
+                    first_visit)
             s.returns.append(out_return[:got])
             s.lengths.append(out_length[:got])
 
