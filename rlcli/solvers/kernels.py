@@ -429,7 +429,7 @@ def finish(
         reason, how = "rounding_floor", floor_message(config.tolerance, floor, bound) + "; "
     else:
         reason = task.stop.reason() or "max_iterations"
-        how = stop_reason(config, task) + "; "
+        how = stopped_by(config, task) + "; "
     return Solution(
         values=V,
         q_values=Q,
@@ -458,7 +458,7 @@ def floor_message(tolerance: float, floor: float, bound: float) -> str:
     )
 
 
-def stop_reason(config: Any, task: Task) -> str:
+def stopped_by(config: Any, task: Task) -> str:
     """Why an anytime solver stopped before meeting its criterion, in words."""
     why = task.stop.reason()
     if why == "interrupted":

@@ -33,7 +33,7 @@ from ...errors import Issue, SpecError
 from ...models import FiniteMDP
 from ...sampler import Sampler
 from ..base import FINITE, INFINITE, Solution, SolverEntry, Task, deterministic_part
-from ..kernels import stop_reason
+from ..kernels import stopped_by
 from . import measures
 from .settings import ControlConfig, EpsilonGreedy, LearnerConfig, Softmax, TraceConfig
 
@@ -296,7 +296,7 @@ def _solution(model: FiniteMDP, config: LearnerConfig, task: Task, seeds: list[_
                                      for s in seeds])
     who = "seed 0 of " if len(seeds) > 1 else ""
     stopped = task.stop.reason()
-    budget = (f"{'' if stopped is None else stop_reason(config, task) + '; '}"
+    budget = (f"{'' if stopped is None else stopped_by(config, task) + '; '}"
               f"{episodes:,} episodes ({steps:,} steps), {who}{len(seeds)} "
               f"seed{'s' * (len(seeds) > 1)}")
     common = {"converged": stopped is None, "stop_reason": stopped,
