@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from pydantic import ValidationError
 
+from . import arrays
 from .errors import Issue, SolverError, SpecError
 from .loader import Source, apply_overrides, did_you_mean, load_spec_file
 from .models import FiniteMDP, LQModel
@@ -60,6 +61,9 @@ def load(
         source.overrides[("seed",)] = f"--seed {seed}"
     run = validate_spec(with_default_solver(data), source)
     _check_solver_fits(run, source)
+    # Arrays beside the spec ({file: ...}) are relative to its folder (for a dict spec, to the
+    # current directory).
+    run = run.model_copy(update={"problem": arrays.bind(run.problem, directory)})
     return Loaded(run, source, directory)
 
 

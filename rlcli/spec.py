@@ -9,14 +9,34 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal, Union
 
-from pydantic import BaseModel, Field, WithJsonSchema, create_model, model_validator
+from pydantic import (
+    BaseModel,
+    Discriminator,
+    Field,
+    Tag,
+    WithJsonSchema,
+    create_model,
+    model_validator,
+)
 
+from .arrays import ArrayFile, inline_or_file
 from .config import Real, Strict
 from .solvers.registry import default_algorithm
 
 Discount = Annotated[Real, Field(ge=0.0, le=1.0, description="γ ∈ [0, 1]")]
 Horizon = Literal["infinite"] | Annotated[int, Field(ge=1, strict=True)]
 Name = Annotated[str, Field(min_length=1)]
+# Keys whose numbers may live in a file beside the spec: {file: NAME} (rlcli.arrays).
+InlineMatrices = dict[Name, list[list[Real]]]
+InlineRewards = dict[Name, dict[Name, Real | dict[Name, Real]]]
+MatricesOrFile = Annotated[
+    Annotated[InlineMatrices, Tag("<inline>")] | Annotated[ArrayFile, Tag("<file>")],
+    Discriminator(inline_or_file),
+]
+RewardsOrFile = Annotated[
+    Annotated[InlineRewards, Tag("<inline>")] | Annotated[ArrayFile, Tag("<file>")],
+    Discriminator(inline_or_file),
+]
 
 
 class _FiniteProblem(Strict):
@@ -47,15 +67,18 @@ class TabularProblem(_FiniteProblem):
     transitions: dict[Name, dict[Name, dict[Name, Real]]] | None = Field(
         None, description="P(x' | x, u) as state -> action -> {next: probability}."
     )
-    transition_matrices: dict[Name, list[list[Real]]] | None = Field(
-        None, description="One row-stochastic |X|×|X| matrix per action, in `states` order."
+    transition_matrices: MatricesOrFile | None = Field(
+        None,
+        description="One row-stochastic |X|×|X| matrix per action, in `states` order; or "
+        "{file: P.npy | P.npz | P.csv} beside the spec.",
     )
     outcomes: list[Outcome] | None = Field(
         None, description="p(x', r | x, u) as a list of outcomes."
     )
-    rewards: dict[Name, dict[Name, Real | dict[Name, Real]]] = Field(
+    rewards: RewardsOrFile = Field(
         default_factory=dict,
-        description="r(x, u) as state -> action -> value, or r(x, u, x') as ... -> {next: value}.",
+        description="r(x, u) as state -> action -> value, or r(x, u, x') as ... -> {next: value}; "
+        "or {file: R.npy | R.npz | R.csv} beside the spec.",
     )
     terminal_states: list[Name] = Field(default_factory=list, description="Absorbing, value 0.")
     terminal_rewards: dict[Name, Real] = Field(

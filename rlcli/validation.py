@@ -122,12 +122,18 @@ def fields_at(root: type[BaseModel], path: tuple[Any, ...], data: Any) -> list[s
     return []
 
 
+def _unannotated(tp: Any) -> Any:
+    while typing.get_origin(tp) is typing.Annotated:  # e.g. a tagged union member
+        tp = typing.get_args(tp)[0]
+    return tp
+
+
 def _resolve(tp: Any, node: Any) -> Any:
     """Unwrap Annotated and Optional; pick a discriminated union's branch by the node's tag."""
     while typing.get_origin(tp) is typing.Annotated:
         tp = typing.get_args(tp)[0]
     if typing.get_origin(tp) in (typing.Union, types.UnionType):
-        members = [a for a in typing.get_args(tp) if a is not type(None)]
+        members = [_unannotated(a) for a in typing.get_args(tp) if a is not type(None)]
         models = [a for a in members if isinstance(a, type) and issubclass(a, BaseModel)]
         if isinstance(node, dict):
             for model in models:

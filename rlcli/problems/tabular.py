@@ -8,11 +8,15 @@ over x' by (3.18) of the reference chapter.
 from __future__ import annotations
 
 from collections import defaultdict
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from itertools import repeat
 from typing import Any
 
 import numpy as np
 
+from .. import arrays
+from ..arrays import ArrayFile
 from ..loader import did_you_mean
 from ..models import CSR, FiniteMDP, Outcomes
 from ..spec import TabularProblem, dynamics_forms
@@ -45,6 +49,41 @@ class Names:
                 key=path[-1] == name,
             )
         return i
+
+
+@dataclass
+class _Dynamics:
+    """The transition entries (x, u, x', p) in the order the spec gives them, and where each
+    (x, u) row is in the spec, for messages."""
+
+    x: np.ndarray
+    u: np.ndarray
+    y: np.ndarray
+    p: np.ndarray
+    row_path: Callable[[int, int], tuple[Any, ...]]
+    missing_path: Callable[[int, int], tuple[Any, ...]]
+    reported: set[int] = field(default_factory=set)  # actions whose rows were reported already
+    file: str | None = None  # the file's name, when the entries came from one
+    reward: np.ndarray | None = None  # each entry's own reward (outcome lists)
+
+
+Columns = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+
+
+def _entries(parts: list[tuple[Any, ...]]) -> Columns:
+    """Concatenated (x, u, x', value) arrays from per-row parts of equal-length arrays."""
+    if not parts:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0)
+    x, u, y, v = (np.concatenate(c) for c in zip(*parts, strict=True))
+    return x.astype(np.int64), u.astype(np.int64), y.astype(np.int64), v.astype(float)
+
+
+def _find(keys: np.ndarray, values: np.ndarray, wanted: np.ndarray) -> np.ndarray:
+    """``values`` at the positions of ``wanted`` in the sorted ``keys``; 0 where absent."""
+    if not len(keys):
+        return np.zeros(len(wanted))
+    at = np.minimum(np.searchsorted(keys, wanted), len(keys) - 1)
+    return np.where(keys[at] == wanted, values[at], 0.0)
 
 
 def build(spec: TabularProblem, seed: int = 0) -> FiniteMDP:
@@ -86,37 +125,15 @@ def build(spec: TabularProblem, seed: int = 0) -> FiniteMDP:
         )
         issues.raise_if_any()
 
-    P: dict[tuple[int, int], dict[int, float]] = defaultdict(lambda: defaultdict(float))
     R = np.zeros((m, n))
-    where: dict[tuple[int, int], tuple[Any, ...]] = {}  # spec path of each (x, u) row
-    next_rewards: list[tuple[int, int, int, float]] = []
-    reported = _read_dynamics(spec, X, U, P, R, where, issues)
-    _read_rewards(spec, X, U, R, next_rewards)
-    for x, u, y, r in next_rewards:
-        R[u, x] += P.get((x, u), {}).get(y, 0.0) * r
-
-    rows, cols, vals = [], [], []
-    for x in range(n):
-        if terminal[x]:
-            continue
-        for u in np.flatnonzero(available[:, x]):
-            row = P.get((x, int(u)))
-            path = where.get((x, int(u)), _row_path(spec, S[x], A[u]))
-            if int(u) in reported:
-                continue  # this action's rows were already reported as malformed
-            if not row:
-                issues.add(
-                    path[:-1] if spec.transitions is not None else path,
-                    f"no transition probabilities for action '{A[u]}' in state '{S[x]}'",
-                )
-                continue
-            total = sum(row.values())
-            if abs(total - 1.0) > SUM_TOLERANCE:
-                issues.add(path, f"probabilities sum to {total:.12g}, expected 1")
-            for y, p in row.items():
-                rows.append(int(u) * n + x)
-                cols.append(y)
-                vals.append(p)
+    dynamics = _read_dynamics(spec, X, U, R, available, issues)
+    next_rewards = _read_rewards(spec, X, U, R, issues)
+    rows = dynamics.u * n + dynamics.x
+    full = CSR.from_coo(rows, dynamics.y, dynamics.p, (m * n, n))  # duplicates summed
+    if next_rewards is not None:  # r(x, u, x'): averaged over x' by (3.18)
+        nx, nu, ny, nr = next_rewards
+        np.add.at(R, (nu, nx), _lookup(full, nu * n + nx, ny) * nr)
+    _check_rows(dynamics, rows, available, S, A, issues)
     R[~available] = 0.0
 
     initial = _initial(spec, X, terminal, issues)
@@ -126,14 +143,12 @@ def build(spec: TabularProblem, seed: int = 0) -> FiniteMDP:
         if x is not None:
             terminal_reward[x] = value
     issues.raise_if_any()
-    outcomes = _outcome_table(spec, X, U, P, R, available, next_rewards, m * n)
+    outcomes = _outcome_table(spec, X, U, dynamics, R, available, next_rewards, m * n)
     return FiniteMDP(
         outcomes=outcomes,
         states=S,
         actions=A,
-        P=CSR.from_coo(
-            np.array(rows, np.int64), np.array(cols, np.int64), np.array(vals), (m * n, n)
-        ),
+        P=_rows_of(full, available.ravel()),
         R=R,
         available=available,
         terminal=terminal,
@@ -145,79 +160,192 @@ def build(spec: TabularProblem, seed: int = 0) -> FiniteMDP:
     )
 
 
+def _lookup(P: CSR, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+    """P[rows, cols] (0 where nothing is stored); P's entries are sorted by (row, column)."""
+    n = P.shape[1]
+    stored = P.row_ids().astype(np.int64) * n + P.indices
+    return _find(stored, P.data, np.asarray(rows, np.int64) * n + np.asarray(cols, np.int64))
+
+
+def _rows_of(P: CSR, keep: np.ndarray) -> CSR:
+    """P with the rows where ``keep`` is False emptied."""
+    if keep.all():
+        return P
+    counts = np.where(keep, np.diff(P.indptr), 0)
+    entries = np.repeat(keep, np.diff(P.indptr))
+    indptr = np.zeros(len(keep) + 1, np.int64)
+    np.cumsum(counts, out=indptr[1:])
+    return CSR(P.shape, indptr, P.indices[entries], P.data[entries])
+
+
+def _check_rows(
+    d: _Dynamics,
+    rows: np.ndarray,
+    available: np.ndarray,
+    S: tuple[str, ...],
+    A: tuple[str, ...],
+    issues: IssueList,
+) -> None:
+    """Every available (x, u) has probabilities that sum to 1, in every input form."""
+    m, n = available.shape
+    count = np.bincount(rows, minlength=m * n)
+    total = np.bincount(rows, weights=d.p, minlength=m * n)
+    check = available.ravel().copy()
+    for u in d.reported:  # these actions' rows were already reported as malformed
+        check[u * n : (u + 1) * n] = False
+    missing = check & (count == 0)
+    wrong = check & (count > 0) & (np.abs(total - 1.0) > SUM_TOLERANCE)
+    bad = np.flatnonzero(missing | wrong)
+    bad = bad[np.lexsort((bad // n, bad % n))]  # by state, then action
+    if d.file is None:
+        for r in bad.tolist():
+            x, u = r % n, r // n
+            if missing[r]:
+                issues.add(
+                    d.missing_path(x, u),
+                    f"no transition probabilities for action '{A[u]}' in state '{S[x]}'",
+                )
+            else:
+                issues.add(d.row_path(x, u), f"probabilities sum to {total[r]:.12g}, expected 1")
+        return
+    messages = [
+        f"action '{A[r // n]}', state '{S[r % n]}': "
+        + (
+            "no transition probabilities (the row is all zeros)"
+            if missing[r]
+            else f"probabilities sum to {total[r]:.12g}, expected 1"
+        )
+        for r in bad[: arrays.MAX_LISTED].tolist()
+    ]
+    for message in messages:
+        issues.add(d.row_path(0, 0), f"{d.file}: {message}", key=True)
+    if len(bad) > arrays.MAX_LISTED:
+        issues.add(
+            d.row_path(0, 0),
+            f"{d.file}: ... and {len(bad) - arrays.MAX_LISTED} more rows that do not sum to 1",
+            key=True,
+        )
+
+
 def _outcome_table(
     spec: TabularProblem,
     X: Names,
     U: Names,
-    P: Any,
+    d: _Dynamics,
     R: np.ndarray,
     available: np.ndarray,
-    next_rewards: list[tuple[int, int, int, float]],
+    next_rewards: Columns | None,
     n_rows: int,
 ) -> Outcomes | None:
     """Outcome lists for simulation when rewards depend on the outcome (``outcomes`` or
     r(x, u, x')); each outcome's reward is its own part plus the (x, u) part, so that the
     outcome rewards average to r(x, u)."""
     n = len(X.items)
-    raw: list[tuple[int, int, int, float, float]] = []  # x, u, x', p, outcome-specific reward
-    if spec.outcomes is not None:
-        for o in spec.outcomes:
-            raw.append(
-                (X.index[o.state], U.index[o.action], X.index[o.next], o.probability, o.reward)
-            )
-    elif next_rewards:
-        specific: dict[tuple[int, int, int], float] = defaultdict(float)
-        for x, u, y, r in next_rewards:
-            specific[x, u, y] += r
-        for (x, u), row in P.items():
-            raw.extend((x, u, y, p, specific.get((x, u, y), 0.0)) for y, p in row.items())
-    raw = [o for o in raw if available[o[1], o[0]] and o[3] > 0]
-    if not any(o[4] for o in raw):
+    x, u, y, p = d.x, d.u, d.y, d.p
+    if d.reward is not None:  # outcome lists
+        r = d.reward
+    elif next_rewards is not None:
+        nx, nu, ny, nr = next_rewards
+        keys, inverse = np.unique((nu * n + nx) * n + ny, return_inverse=True)
+        specific = np.bincount(inverse, weights=nr, minlength=len(keys))
+        r = _find(keys, specific, (u * n + x) * n + y)
+    else:
         return None
-    x, u, y, p, r = (np.array(c) for c in zip(*raw, strict=True))
+    keep = available[u, x] & (p > 0)
+    x, u, y, p, r = x[keep], u[keep], y[keep], p[keep], r[keep]
+    if not r.any():
+        return None
     expected = np.zeros(R.shape)
     np.add.at(expected, (u, x), p * r)
     reward = r + (R - expected)[u, x]
     return Outcomes.from_lists(u * n + x, y, p, reward, n_rows)
 
 
-def _row_path(spec: TabularProblem, state: str, action: str) -> tuple[Any, ...]:
-    if spec.transitions is not None:
-        return ("transitions", state, action)
-    if spec.transition_matrices is not None:
-        return ("transition_matrices", action)
-    return ("outcomes",)
-
-
 def _read_dynamics(
     spec: TabularProblem,
     X: Names,
     U: Names,
-    P: Any,
     R: np.ndarray,
-    where: dict[Any, Any],
+    available: np.ndarray,
     issues: IssueList,
-) -> set[int]:
-    """Collect the dynamics into P, R and ``where``; returns actions already reported as malformed."""
-    reported: set[int] = set()
-
-    def add(x: int | None, u: int | None, y: int | None, p: float, path: tuple[Any, ...]) -> None:
-        if p < 0:
-            issues.add(path, f"probability {p} is negative")
-        if x is not None and u is not None and y is not None:
-            P[x, u][y] += p
-            where.setdefault((x, u), path[:3] if spec.transitions is not None else path)
-
+) -> _Dynamics:
+    """The transition entries of any input form; outcome rewards go into R."""
+    n = len(X.items)
+    S, A = X.items, U.items
+    parts: list[tuple[Any, ...]] = []
     if spec.transitions is not None:
+        where: dict[tuple[int, int], tuple[Any, ...]] = {}
+        index = X.index
         for sname, by_action in spec.transitions.items():
             x = X.get(sname, ("transitions", sname))
             for aname, row in by_action.items():
                 u = U.get(aname, ("transitions", sname, aname))
-                for yname, p in row.items():
-                    y = X.get(yname, ("transitions", sname, aname, yname))
-                    add(x, u, y, p, ("transitions", sname, aname, yname))
-    elif spec.transition_matrices is not None:
-        n = len(X.items)
+                ys = np.fromiter(map(index.get, row, repeat(-1)), np.int64, len(row))
+                ps = np.fromiter(row.values(), float, len(row))
+                if (ys < 0).any() or (ps < 0).any():
+                    for yname, p in row.items():
+                        X.get(yname, ("transitions", sname, aname, yname))
+                        if p < 0:
+                            issues.add(
+                                ("transitions", sname, aname, yname), f"probability {p} is negative"
+                            )
+                    known = ys >= 0
+                    ys, ps = ys[known], ps[known]
+                if x is not None and u is not None and len(ys):
+                    parts.append((np.full(len(ys), x), np.full(len(ys), u), ys, ps))
+                    where.setdefault((x, u), ("transitions", sname, aname))
+        return _Dynamics(
+            *_entries(parts),
+            row_path=lambda x, u: where.get((x, u), ("transitions", S[x], A[u])),
+            missing_path=lambda x, u: ("transitions", S[x]),
+        )
+    if isinstance(spec.transition_matrices, ArrayFile):
+        path = ("transition_matrices", "file")
+        read = arrays.transitions(spec.transition_matrices, S, A, issues, path)
+        if read is None:  # reported; no rows to check
+            return _Dynamics(
+                *_entries([]),
+                row_path=lambda x, u: path,
+                missing_path=lambda x, u: path,
+                reported=set(range(len(A))),
+            )
+        P, given = read
+        absent = [u for u in range(len(A)) if u not in given and available[u].any()]
+        for u in absent:
+            issues.add(
+                path,
+                f"{spec.transition_matrices.file}: no array for action '{A[u]}'",
+                key=True,
+            )
+        negative = np.argwhere(P < 0)
+        for u, x, y in negative[: arrays.MAX_LISTED].tolist():
+            issues.add(
+                path,
+                f"{spec.transition_matrices.file}: action '{A[u]}', state '{S[x]}', next state "
+                f"'{S[y]}': probability {P[u, x, y]:.12g} is negative",
+                key=True,
+            )
+        if len(negative) > arrays.MAX_LISTED:
+            issues.add(
+                path,
+                f"{spec.transition_matrices.file}: ... and "
+                f"{len(negative) - arrays.MAX_LISTED} more negative probabilities",
+                key=True,
+            )
+        us, xs, ys = np.nonzero(P)  # by action, state, next state
+        return _Dynamics(
+            xs,
+            us,
+            ys,
+            P[us, xs, ys],
+            row_path=lambda x, u: path,
+            missing_path=lambda x, u: path,
+            reported=set(absent),
+            file=spec.transition_matrices.file,
+        )
+    if spec.transition_matrices is not None:
+        reported: set[int] = set()
+        given_actions: set[int] = set()
         for aname, matrix in spec.transition_matrices.items():
             u = U.get(aname, ("transition_matrices", aname))
             if len(matrix) != n or any(len(r) != n for r in matrix):
@@ -229,44 +357,82 @@ def _read_dynamics(
                 if u is not None:
                     reported.add(u)
                 continue
-            for x, row in enumerate(matrix):
-                for y, p in enumerate(row):
-                    if p != 0.0:
-                        add(x, u, y, p, ("transition_matrices", aname, x))
-                if u is not None:
-                    where[x, u] = ("transition_matrices", aname, x)
-    else:
-        counted: dict[tuple[int, int], float] = defaultdict(float)
-        for i, o in enumerate(spec.outcomes or []):
-            x = X.get(o.state, ("outcomes", i, "state"))
-            u = U.get(o.action, ("outcomes", i, "action"))
-            y = X.get(o.next, ("outcomes", i, "next"))
-            add(x, u, y, o.probability, ("outcomes", i))
-            if x is not None and u is not None:
-                counted[x, u] += o.probability * o.reward
-        for (x, u), r in counted.items():
-            R[u, x] += r
-    return reported
+            P = np.array(matrix, float).reshape(n, n)
+            for x, y in np.argwhere(P < 0).tolist():
+                issues.add(("transition_matrices", aname, x), f"probability {P[x, y]} is negative")
+            if u is not None:
+                given_actions.add(u)
+                xs, ys = np.nonzero(P)
+                parts.append((xs, np.full(len(xs), u), ys, P[xs, ys]))
+        return _Dynamics(
+            *_entries(parts),
+            row_path=lambda x, u: ("transition_matrices", A[u], x),
+            missing_path=lambda x, u: (
+                ("transition_matrices", A[u], x)
+                if u in given_actions
+                else ("transition_matrices", A[u])
+            ),
+            reported=reported,
+        )
+    first: dict[tuple[int, int], int] = {}
+    counted: dict[tuple[int, int], float] = defaultdict(float)
+    entries = []
+    for i, o in enumerate(spec.outcomes or []):
+        x = X.get(o.state, ("outcomes", i, "state"))
+        u = U.get(o.action, ("outcomes", i, "action"))
+        y = X.get(o.next, ("outcomes", i, "next"))
+        if o.probability < 0:
+            issues.add(("outcomes", i), f"probability {o.probability} is negative")
+        if x is not None and u is not None and y is not None:
+            entries.append((x, u, y, o.probability, o.reward))
+            first.setdefault((x, u), i)
+        if x is not None and u is not None:
+            counted[x, u] += o.probability * o.reward
+    for (x, u), r in counted.items():
+        R[u, x] += r
+    cols = [np.array(c) for c in zip(*entries, strict=True)] if entries else [np.zeros(0)] * 5
+    return _Dynamics(
+        cols[0].astype(np.int64),
+        cols[1].astype(np.int64),
+        cols[2].astype(np.int64),
+        cols[3].astype(float),
+        row_path=lambda x, u: ("outcomes", first[x, u]) if (x, u) in first else ("outcomes",),
+        missing_path=lambda x, u: ("outcomes",),
+        reward=cols[4].astype(float),
+    )
 
 
 def _read_rewards(
-    spec: TabularProblem,
-    X: Names,
-    U: Names,
-    R: np.ndarray,
-    next_rewards: list[tuple[int, int, int, float]],
-) -> None:
+    spec: TabularProblem, X: Names, U: Names, R: np.ndarray, issues: IssueList
+) -> Columns | None:
+    """r(x, u) into R; r(x, u, x') returned as entries (x, u, x', r), or None if there are none."""
+    if isinstance(spec.rewards, ArrayFile):
+        read = arrays.rewards(spec.rewards, X.items, U.items, issues, ("rewards", "file"))
+        if read is None:
+            return None
+        if read.ndim == 2:
+            R += read.T
+            return None
+        us, xs, ys = np.nonzero(read)
+        return xs, us, ys, read[us, xs, ys]
+    parts = []
+    index = X.index
     for sname, by_action in spec.rewards.items():
         x = X.get(sname, ("rewards", sname))
         for aname, value in by_action.items():
             u = U.get(aname, ("rewards", sname, aname))
-            if isinstance(value, dict):  # r(x, u, x'): averaged over x' by (3.18)
-                for yname, r in value.items():
-                    y = X.get(yname, ("rewards", sname, aname, yname))
-                    if x is not None and u is not None and y is not None:
-                        next_rewards.append((x, u, y, r))
+            if isinstance(value, dict):  # r(x, u, x')
+                ys = np.fromiter(map(index.get, value, repeat(-1)), np.int64, len(value))
+                rs = np.fromiter(value.values(), float, len(value))
+                if (ys < 0).any():
+                    for yname in value:
+                        X.get(yname, ("rewards", sname, aname, yname))
+                    rs, ys = rs[ys >= 0], ys[ys >= 0]
+                if x is not None and u is not None:
+                    parts.append((np.full(len(ys), x), np.full(len(ys), u), ys, rs))
             elif x is not None and u is not None:
                 R[u, x] += value
+    return _entries(parts) if parts else None
 
 
 def _initial(spec: TabularProblem, X: Names, terminal: np.ndarray, issues: IssueList) -> np.ndarray:

@@ -1,0 +1,264 @@
+"""Arrays beside a spec: ``transition_matrices: {file: P.npy}``, ``rewards: {file: R.csv}``.
+
+A spec with millions of numbers loads in seconds when they live in a binary file next to it
+instead of in its YAML. The formats (README, "Arrays beside the spec"):
+
+- ``.npy`` — one array (``numpy.save``): P of shape (|U|, |X|, |X|), ``P[u, x, y]`` =
+  p(y | x, u); rewards of shape (|X|, |U|) for r(x, u), or (|U|, |X|, |X|) for r(x, u, x').
+- ``.npz`` — one array per action, named by the action (``numpy.savez(f, **{"cut": ...})``), as
+  in the inline ``transition_matrices``: each (|X|, |X|) for P; each (|X|,) for r(x, u) or
+  (|X|, |X|) for r(x, u, x'). An action without an array has no transitions (an error where it
+  is available) and no rewards (0).
+- ``.csv`` — one 2-D array of numbers, comma-separated, one row per line (``#`` comments): the
+  rewards r(x, u) as (|X|, |U|), or the (|X|, |X|) matrix of a problem with a single action.
+
+States and actions are in the order of ``states`` and ``actions``. A relative path is relative
+to the folder of the spec file (the current directory for a spec given as a dict). Every entry
+must be a finite number; the tabular builder then checks the probabilities as it does inline
+ones. Errors are located at the ``file:`` key and name the action, state and next state.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Annotated, Any
+
+import numpy as np
+from pydantic import Field, PrivateAttr
+
+from .config import Strict
+
+SUFFIXES = (".npy", ".npz", ".csv")
+# Past this many bad entries or rows of one kind, the rest are counted, not listed.
+MAX_LISTED = 10
+
+
+class ArrayFile(Strict):
+    """An array stored in a file beside the spec (.npy, .npz or .csv)."""
+
+    file: Annotated[str, Field(min_length=1)] = Field(
+        description="Path of a .npy, .npz or .csv file, relative to the spec's folder."
+    )
+    _directory: Path | None = PrivateAttr(None)
+
+    @property
+    def path(self) -> Path:
+        """The file, resolved against the spec's folder (the current directory if none)."""
+        return Path(self.file) if self._directory is None else self._directory / self.file
+
+
+def inline_or_file(value: Any) -> str:
+    """The pydantic discriminator of a key that takes an inline value or ``{file: NAME}``: the
+    tag ``<file>`` or ``<inline>`` (a state or action may be named ``file`` too, but then its
+    value is a mapping or a list; no inline value is a string), so that errors come from one
+    branch only."""
+    if isinstance(value, dict) and (
+        ("file" in value and not isinstance(value["file"], dict | list))
+        or any(isinstance(v, str) for v in value.values())  # {fiel: P.npy}: a misspelt key
+    ):
+        return "<file>"
+    return "<inline>"
+
+
+def bind(problem: Any, directory: Path | None) -> Any:
+    """``problem`` with each of its ``ArrayFile`` fields resolving against ``directory``."""
+    updates = {}
+    for name in type(problem).model_fields:
+        value = getattr(problem, name)
+        if isinstance(value, ArrayFile):
+            bound = value.model_copy()
+            bound._directory = directory
+            updates[name] = bound
+    return problem.model_copy(update=updates) if updates else problem
+
+
+class Reader:
+    """Reads one ``ArrayFile`` for a problem with the given states and actions; every issue
+    goes to ``issues`` at ``path`` (the ``file`` key), prefixed with the file's name."""
+
+    def __init__(
+        self,
+        ref: ArrayFile,
+        states: Sequence[str],
+        actions: Sequence[str],
+        issues: Any,
+        path: tuple[Any, ...],
+    ):
+        self.ref, self.states, self.actions = ref, states, actions
+        self.issues, self.path = issues, path
+
+    def add(self, message: str) -> None:
+        self.issues.add(self.path, f"{self.ref.file}: {message}", key=True)
+
+    def add_many(self, messages: list[str], total: int, what: str) -> None:
+        """The first ``MAX_LISTED`` of ``total`` issues of one kind, then a count of the rest."""
+        for message in messages[:MAX_LISTED]:
+            self.add(message)
+        if total > MAX_LISTED:
+            self.add(f"... and {total - MAX_LISTED} more {what}")
+
+    def load(self) -> np.ndarray | dict[str, np.ndarray] | None:
+        """The file's array (.npy, .csv) or arrays by name (.npz); None after an issue."""
+        path = self.ref.path
+        suffix = path.suffix.lower()
+        if suffix not in SUFFIXES:
+            self.add(f"unknown file type '{path.suffix}'; use .npy, .npz or .csv")
+            return None
+        if not path.exists():
+            where = f" (looked for {path})" if path.as_posix() != self.ref.file else ""
+            self.add(f"no such file{where}")
+            return None
+        try:
+            if suffix == ".csv":
+                return np.loadtxt(path, delimiter=",", ndmin=2, dtype=float)
+            loaded = np.load(path, allow_pickle=False)
+            if isinstance(loaded, np.ndarray):
+                return self._numeric(loaded, "")
+            with loaded:
+                arrays = {name: self._numeric(loaded[name], f"array '{name}': ") for name in loaded}
+            return None if any(a is None for a in arrays.values()) else arrays  # type: ignore[return-value]
+        except IsADirectoryError:
+            self.add("is a directory, not an array file")
+        except (OSError, ValueError, EOFError) as exc:
+            self.add(f"cannot read it as {suffix}: {_reason(exc)}")
+        return None
+
+    def _numeric(self, array: np.ndarray, label: str) -> np.ndarray | None:
+        if array.dtype == bool or not (
+            np.issubdtype(array.dtype, np.integer) or np.issubdtype(array.dtype, np.floating)
+        ):
+            self.add(f"{label}holds {array.dtype} values; expected real numbers")
+            return None
+        return array.astype(float, copy=False)
+
+    def finite(self, array: np.ndarray, axes: Sequence[str], label: str = "") -> bool:
+        """Every entry finite; else issues naming the first bad entries by their axes."""
+        bad = ~np.isfinite(array)
+        if not bad.any():
+            return True
+        where = np.argwhere(bad)
+        messages = [
+            f"{label}{self.entry(axes, tuple(int(i) for i in idx))} is {array[tuple(idx)]}; "
+            "entries must be finite numbers"
+            for idx in where[:MAX_LISTED]
+        ]
+        self.add_many(messages, len(where), "entries that are not finite")
+        return False
+
+    def entry(self, axes: Sequence[str], index: tuple[int, ...]) -> str:
+        """``action 'cut', state 'old', next state 'young'`` for an index along ``axes``."""
+        names = {"action": self.actions, "state": self.states, "next state": self.states}
+        return ", ".join(f"{axis} '{names[axis][i]}'" for axis, i in zip(axes, index, strict=True))
+
+    def shape(
+        self, array: np.ndarray, expected: Sequence[tuple[tuple[int, ...], str]], label: str = ""
+    ) -> str | None:
+        """The name of the expected shape ``array`` has, or None after an issue."""
+        for shape, name in expected:
+            if array.shape == shape:
+                return name
+        wanted = " or ".join(f"{_dims(s)} ({name})" for s, name in expected)
+        self.add(f"{label}array is {_dims(array.shape)}, expected {wanted}")
+        return None
+
+    def unknown_actions(self, arrays: dict[str, np.ndarray]) -> bool:
+        from .loader import did_you_mean
+
+        unknown = [name for name in arrays if name not in self.actions]
+        for name in unknown:
+            self.add(f"array '{name}' is not an action{did_you_mean(name, self.actions)}")
+        return not unknown
+
+
+def _dims(shape: tuple[int, ...]) -> str:
+    return "×".join(str(d) for d in shape) if shape else "a scalar"
+
+
+def _reason(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return text[0] if text else type(exc).__name__
+
+
+def transitions(
+    ref: ArrayFile,
+    states: Sequence[str],
+    actions: Sequence[str],
+    issues: Any,
+    path: tuple[Any, ...],
+) -> tuple[np.ndarray, set[int]] | None:
+    """P as (|U|, |X|, |X|) and the actions the file gives, or None after an issue."""
+    reader = Reader(ref, states, actions, issues, path)
+    n, m = len(states), len(actions)
+    data = reader.load()
+    if data is None:
+        return None
+    if isinstance(data, dict):
+        if not reader.unknown_actions(data):
+            return None
+        expected = [((n, n), "states × next states")]
+        if any(reader.shape(a, expected, f"array '{k}': ") is None for k, a in data.items()):
+            return None
+        P = np.zeros((m, n, n))
+        for u, action in enumerate(actions):
+            if action in data:
+                P[u] = data[action]
+        given = {u for u, a in enumerate(actions) if a in data}
+    else:
+        if ref.path.suffix.lower() == ".csv":
+            if m != 1:
+                reader.add(
+                    f"a CSV file holds one matrix, and there are {m} actions; use a .npy file "
+                    f"of shape {_dims((m, n, n))} or an .npz file with one {n}×{n} array per "
+                    "action"
+                )
+                return None
+            data = data[None]  # the single action's (|X|, |X|) matrix
+        if reader.shape(data, [((m, n, n), "actions × states × next states")]) is None:
+            return None
+        P, given = data, set(range(m))
+    if not reader.finite(P, ("action", "state", "next state")):
+        return None
+    return P, given
+
+
+def rewards(
+    ref: ArrayFile,
+    states: Sequence[str],
+    actions: Sequence[str],
+    issues: Any,
+    path: tuple[Any, ...],
+) -> np.ndarray | None:
+    """r(x, u) as (|X|, |U|) or r(x, u, x') as (|U|, |X|, |X|), or None after an issue."""
+    reader = Reader(ref, states, actions, issues, path)
+    n, m = len(states), len(actions)
+    data = reader.load()
+    if data is None:
+        return None
+    if isinstance(data, dict):
+        if not reader.unknown_actions(data):
+            return None
+        shapes = [((n,), "r(x, u): one per state"), ((n, n), "r(x, u, x'): states × next states")]
+        forms = {reader.shape(a, shapes, f"array '{k}': ") for k, a in data.items()}
+        if None in forms:
+            return None
+        if len(forms) > 1:
+            reader.add("give every action's rewards in the same form, r(x, u) or r(x, u, x')")
+            return None
+        three = bool(forms) and forms.pop().startswith("r(x, u, x')")  # type: ignore[union-attr]
+        out = np.zeros((m, n, n) if three else (n, m))
+        for u, action in enumerate(actions):
+            if action in data:
+                if three:
+                    out[u] = data[action]
+                else:
+                    out[:, u] = data[action]
+    else:
+        shapes = [((n, m), "r(x, u): states × actions")]
+        if ref.path.suffix.lower() != ".csv":
+            shapes.append(((m, n, n), "r(x, u, x'): actions × states × next states"))
+        if reader.shape(data, shapes) is None:
+            return None
+        out = data
+    axes = ("state", "action") if out.ndim == 2 else ("action", "state", "next state")
+    return out if reader.finite(out, axes) else None
