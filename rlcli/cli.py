@@ -280,7 +280,7 @@ def examples(
 ) -> None:
     """List the shipped example specs, or print one (save it and run `rlcli solve` on it)."""
     with _guard():
-        from .examples import example_text, list_examples
+        from .examples import example_files, example_text, list_examples
 
         if name is None:
             listing = list_examples()
@@ -289,6 +289,12 @@ def examples(
                 print(f"{ex_name:{width}}{description}")
         else:
             sys.stdout.write(example_text(name))
+            files = example_files(name)
+            if files:  # the YAML alone does not run: say where its arrays are
+                _stderr(
+                    f"note: this example reads {', '.join(p.name for p in files)} from "
+                    f"{files[0].parent}; copy them beside the saved spec"
+                )
 
 
 def main() -> None:

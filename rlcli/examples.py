@@ -29,6 +29,15 @@ def list_examples() -> list[tuple[str, str]]:
     return out
 
 
+def example_files(name: str) -> list[Path]:
+    """The array files an example reads (``{file: ...}``), which ship beside it as
+    ``<name>_*.npz|npy|csv``; empty for most examples."""
+    from .arrays import SUFFIXES
+
+    stem = name.removesuffix(".yaml")
+    return sorted(p for p in examples_dir().glob(f"{stem}_*") if p.suffix in SUFFIXES)
+
+
 def example_text(name: str) -> str:
     path = examples_dir() / f"{name.removesuffix('.yaml')}.yaml"
     if not path.is_file():

@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import os
 import re
+import shutil
 import stat
 from pathlib import Path
 
@@ -19,6 +20,7 @@ from typer.testing import CliRunner
 
 import rlcli
 from rlcli.cli import app
+from rlcli.examples import example_files
 
 # Two states; V(high) = 1 / (1 − 0.9) = 10 by staying, V(low) = 0.9·(0.8·10 + 0.2·V(low)) by moving.
 SMALL = """\
@@ -351,6 +353,9 @@ def test_every_example_prints_yaml_that_validates(
         ok(shown)
         assert isinstance(yaml.safe_load(shown.stdout), dict), name
         Path(f"{name}.yaml").write_text(shown.stdout, encoding="utf-8")
+        for array in example_files(name):  # arrays beside the spec, as the note on stderr says
+            assert array.name in shown.stderr, shown.stderr
+            shutil.copy(array, array.name)
         checked = run(runner, "validate", f"{name}.yaml")
         if checked.exit_code != 0:
             failures.append(f"{name}: exit {checked.exit_code}\n{checked.stderr}")
