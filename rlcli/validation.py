@@ -128,12 +128,23 @@ def _unannotated(tp: Any) -> Any:
     return tp
 
 
+def _members(tp: Any) -> list[Any]:
+    """The types of a union other than None, nested unions and Annotated members flattened."""
+    out = []
+    for a in map(_unannotated, typing.get_args(tp)):
+        if typing.get_origin(a) in (typing.Union, types.UnionType):
+            out += _members(a)
+        elif a is not type(None):
+            out.append(a)
+    return out
+
+
 def _resolve(tp: Any, node: Any) -> Any:
     """Unwrap Annotated and Optional; pick a discriminated union's branch by the node's tag."""
     while typing.get_origin(tp) is typing.Annotated:
         tp = typing.get_args(tp)[0]
     if typing.get_origin(tp) in (typing.Union, types.UnionType):
-        members = [_unannotated(a) for a in typing.get_args(tp) if a is not type(None)]
+        members = _members(tp)
         models = [a for a in members if isinstance(a, type) and issubclass(a, BaseModel)]
         if isinstance(node, dict):
             for model in models:

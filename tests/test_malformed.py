@@ -10,6 +10,9 @@ stderr, a line ``FILE:LINE:COL: dotted.path: ...message-substring...`` for every
 (``FILE:LINE:COL: message``); ``*`` matches any line, column or path (used where the exact spot
 is an implementation detail, e.g. where alias expansion gives up). The substring may be empty.
 No traceback may appear, and ``solve --output`` of a malformed spec must leave no file behind.
+
+Every test runs twice where PyYAML has libyaml: with its C composer (the default) and with the
+pure-Python one, which must give the same errors at the same places.
 """
 
 from __future__ import annotations
@@ -19,8 +22,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+import yaml
 from typer.testing import CliRunner
 
+from rlcli import loader
 from rlcli.cli import app
 
 CORPUS = Path(__file__).parent / "malformed"
@@ -90,6 +95,16 @@ def check_errors(result, file: str, expected: list[Expectation]) -> None:
     for line in lines:
         m = LOCATED.match(line)
         assert m and m["file"] == file, f"error line without FILE:LINE:COL: {line!r}"
+
+
+COMPOSERS = ["libyaml", "pure"] if yaml.__with_libyaml__ else ["pure"]
+
+
+@pytest.fixture(params=COMPOSERS, autouse=True)
+def composer(request, monkeypatch) -> str:
+    """Each test with each YAML composer."""
+    monkeypatch.setattr(loader, "USE_LIBYAML", request.param == "libyaml")
+    return request.param
 
 
 @pytest.fixture
