@@ -26,7 +26,9 @@ def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_wheel_contains_every_example_spec(wheel: Path) -> None:
     names = set(zipfile.ZipFile(wheel).namelist())
-    for spec in sorted((ROOT / "specs").glob("*.yaml")):
+    files = sorted((ROOT / "specs").iterdir())  # the specs and the array files some read
+    assert any(f.suffix != ".yaml" for f in files)
+    for spec in files:
         assert f"rlcli/examples/{spec.name}" in names
 
 
@@ -50,7 +52,9 @@ def test_examples_work_from_the_installed_wheel(wheel: Path, tmp_path: Path) -> 
     env = {**os.environ, "PYTHONPATH": str(target)}
     code = (
         "import rlcli, rlcli.examples as e; print(rlcli.__file__); print(e.examples_dir()); "
-        "print(len(e.list_examples())); print(e.example_text('forest')[:40])"
+        "print(len(e.list_examples())); print(e.example_text('forest')[:40]); "
+        "import rlcli.api as a; m = a.build_model(a.load(e.examples_dir() / 'tabular_files.yaml')); "
+        "print(m.n_states, [p.name for p in e.example_files('tabular_files')])"
     )
     out = subprocess.run(
         [sys.executable, "-c", code],
@@ -64,3 +68,6 @@ def test_examples_work_from_the_installed_wheel(wheel: Path, tmp_path: Path) -> 
     assert out[1] == str(target / "rlcli" / "examples")
     assert int(out[2]) == len(list((ROOT / "specs").glob("*.yaml")))
     assert "forest" in out[3]
+    # An example that reads arrays beside it runs from the installed package, and the listing
+    # holds the YAML specs only.
+    assert out[-1] == "3 ['tabular_files_P.npz', 'tabular_files_R.csv']"
