@@ -129,7 +129,7 @@ def build(spec: TabularProblem, seed: int = 0) -> FiniteMDP:
     dynamics = _read_dynamics(spec, X, U, R, available, issues)
     next_rewards = _read_rewards(spec, X, U, R, issues)
     rows = dynamics.u * n + dynamics.x
-    full = CSR.from_coo(rows, dynamics.y, dynamics.p, (m * n, n))  # duplicates summed
+    full = _csr(rows, dynamics.y, dynamics.p, (m * n, n))
     if next_rewards is not None:  # r(x, u, x'): averaged over x' by (3.18)
         nx, nu, ny, nr = next_rewards
         np.add.at(R, (nu, nx), _lookup(full, nu * n + nx, ny) * nr)
@@ -158,6 +158,17 @@ def build(spec: TabularProblem, seed: int = 0) -> FiniteMDP:
         horizon=None if spec.horizon == "infinite" else spec.horizon,
         kind="tabular",
     )
+
+
+def _csr(rows: np.ndarray, cols: np.ndarray, vals: np.ndarray, shape: tuple[int, int]) -> CSR:
+    """The CSR matrix of (row, column, value) entries: directly when they are sorted, unique
+    and nonzero already (an array from a file), else with duplicates summed and zeros dropped."""
+    keys = rows * shape[1] + cols
+    if len(keys) and bool((keys[1:] > keys[:-1]).all()) and bool(vals.all()):
+        indptr = np.zeros(shape[0] + 1, np.int64)
+        np.cumsum(np.bincount(rows, minlength=shape[0]), out=indptr[1:])
+        return CSR(shape, indptr, cols.astype(np.int32), vals.astype(float, copy=False))
+    return CSR.from_coo(rows, cols, vals, shape)
 
 
 def _lookup(P: CSR, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
