@@ -47,7 +47,10 @@ def load(
     solver: str | None = None,
     seed: int | None = None,
 ) -> Loaded:
-    """Read (if a path), override and validate a spec; raise ``SpecError`` with locations."""
+    """Read (if a path), override and validate a spec; raise ``SpecError`` with locations.
+
+    Arrays beside the spec (``{file: NAME}``) are relative to the spec file's folder; for a
+    ``dict`` spec, which has none, to the current directory."""
     if isinstance(spec, dict):
         data, source, directory = _copy(spec), Source("<spec>"), None
         apply_overrides(data, source, overrides or [])
