@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from pydantic import ValidationError
 
+from . import arrays
 from .defaults import EPISODES, MAX_STEPS
 from .errors import Issue, SolverError, SpecError, did_you_mean
 from .loader import Source, apply_overrides, load_spec_file
@@ -50,7 +51,10 @@ def load(
     solver: str | None = None,
     seed: int | None = None,
 ) -> Loaded:
-    """Read (if a path), override and validate a spec; raise ``SpecError`` with locations."""
+    """Read (if a path), override and validate a spec; raise ``SpecError`` with locations.
+
+    Arrays beside the spec (``{file: NAME}``) are relative to the spec file's folder; for a
+    ``dict`` spec, which has none, to the current directory."""
     if isinstance(spec, dict):
         data, source, directory = _copy(spec), Source("<spec>"), None
         apply_overrides(data, source, overrides or [])
@@ -64,6 +68,9 @@ def load(
         source.overrides[("seed",)] = f"--seed {seed}"
     run = validate_spec(with_default_solver(data), source)
     _check_solver_fits(run, source)
+    # Arrays beside the spec ({file: ...}) are relative to its folder (for a dict spec, to the
+    # current directory).
+    run = run.model_copy(update={"problem": arrays.bind(run.problem, directory)})
     return Loaded(run, source, directory)
 
 

@@ -14,7 +14,7 @@ PACKAGE = Path(__file__).resolve().parent.parent / "rlcli"
 LAYERS = [
     ["errors", "lazy", "defaults"],
     ["loader", "validation"],
-    ["spec", "schedules"],
+    ["spec", "schedules", "arrays"],
     ["models", "linear_systems", "sampler"],
     ["problems"],
     ["solvers"],
