@@ -18,9 +18,16 @@ from rlcli import loader
 from rlcli.errors import SpecError
 
 ROOT = Path(__file__).resolve().parent.parent
-DOCUMENTS = sorted((ROOT / "specs").glob("*.yaml")) + sorted(
-    (ROOT / "tests" / "malformed").glob("*.yaml")
-)
+def _utf8(path: Path) -> bool:
+    try:
+        path.read_bytes().decode("utf-8-sig")
+    except UnicodeDecodeError:  # refused before parsing (tests/malformed/not_utf8.yaml)
+        return False
+    return True
+
+
+DOCUMENTS = [p for p in sorted((ROOT / "specs").glob("*.yaml"))
+             + sorted((ROOT / "tests" / "malformed").glob("*.yaml")) if _utf8(p)]
 libyaml = pytest.mark.skipif(not yaml.__with_libyaml__, reason="PyYAML without libyaml")
 
 
@@ -46,10 +53,7 @@ def paths(data: Any, prefix: tuple[Any, ...] = ()) -> list[tuple[Any, ...]]:
 @libyaml
 @pytest.mark.parametrize("path", DOCUMENTS, ids=lambda p: f"{p.parent.name}/{p.stem}")
 def test_both_composers_read_a_document_alike(path: Path) -> None:
-    try:
-        text = path.read_bytes().decode("utf-8-sig")
-    except UnicodeDecodeError:
-        pytest.skip("not UTF-8 (refused before parsing)")
+    text = path.read_bytes().decode("utf-8-sig")
     c_data, c_source = parse(text, True)
     py_data, py_source = parse(text, False)
     assert c_data == py_data
