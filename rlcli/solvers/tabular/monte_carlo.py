@@ -8,7 +8,7 @@ No bootstrapping — except where a time limit cuts an episode: a truncation is 
 termination, so the missing tail is the current estimate of the state it stopped in.
 
 Control defaults: first-visit, α = 1/N(x, u)^0.6, and the learners' shared ε schedule (from 0.2
-to 0.02 over the budget, ``rlcli.learning``). On slippery Frozen Lake 4×4 (20,000 episodes)
+to 0.02 over the budget, ``rlcli.solvers.tabular.settings``). On slippery Frozen Lake 4×4 (20,000 episodes)
 the book's every-visit running mean with ε = 0.1 left a median greedy policy worth 0.71·V*;
 the defaults reach 0.98 (``tests/test_learner_defaults.py``). Why:
 
