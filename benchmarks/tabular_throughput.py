@@ -4,9 +4,9 @@ Frozen Lake 8×8 (slippery), Q-learning with ε = 0.1, α = 0.1, γ = 0.99 and G
 of 200 steps, measured in Q-learning updates (environment steps) per second:
   - the loop a user writes against Gymnasium: ``gymnasium.make("FrozenLake-v1",
     map_name="8x8")``, ``env.step`` and a numpy update per step;
-  - rlcli's ``q_learning`` (the compiled kernel of ``rlcli.solvers.td_kernels``, through
+  - rlcli's ``q_learning`` (the compiled kernel of ``rlcli.solvers.tabular.kernels``, through
     ``rlcli.solve`` end to end: model, learning, exact comparison) with 1 seed, and with 32
-    seeds in one call (aggregate rate);
+    seeds in one call (aggregate rate), in threads over the cores and on one thread;
   - the options considered for rlcli's inner loop: the same kernel run by the Python
     interpreter (what rlcli falls back to without numba), and plain numpy vectorized over
     seeds (one array operation per step for all seeds, through rlcli's ``Sampler``).
@@ -66,10 +66,18 @@ def rlcli_spec(steps: int, seeds: int) -> dict:
                        "exploration": {"kind": "epsilon_greedy", "epsilon": EPSILON}}}
 
 
-def rlcli_solve(steps: int, seeds: int) -> None:
+def rlcli_solve(steps: int, seeds: int, threads: bool = True) -> None:
+    """``rlcli.solve`` end to end; ``threads=False`` runs the seeds one after another."""
     import rlcli
+    from rlcli.solvers.tabular import driver
 
-    rlcli.solve(rlcli_spec(steps, seeds))
+    cores = driver.cores
+    if not threads:
+        driver.cores = lambda: 1  # type: ignore[assignment]
+    try:
+        rlcli.solve(rlcli_spec(steps, seeds))
+    finally:
+        driver.cores = cores  # type: ignore[assignment]
 
 
 def without_numba(steps: int) -> float:
@@ -140,6 +148,9 @@ def main() -> None:
                  median_rate(lambda: rlcli_solve(one_steps, 1), one_steps, reps)))
     rows.append((f"rlcli `q_learning`, {seeds} seeds in one call (aggregate)",
                  median_rate(lambda: rlcli_solve(many_steps, seeds), many_steps * seeds, reps)))
+    rows.append((f"rlcli `q_learning`, {seeds} seeds in one call, one thread (aggregate)",
+                 median_rate(lambda: rlcli_solve(many_steps, seeds, threads=False),
+                             many_steps * seeds, reps)))
     rows.append(("option: the same kernel without numba (plain Python), 1 seed",
                  statistics.median(without_numba(20_000) for _ in range(max(1, reps // 2)))))
     rows.append((f"option: numpy vectorized over {seeds} seeds (aggregate)",
@@ -151,6 +162,8 @@ def main() -> None:
     print("|---|---:|---:|")
     for name, rate in rows:
         print(f"| {name} | {rate:,.0f} | {rate / base:.1f}× |", flush=True)
+    print(f"\n{seeds} seeds in threads vs 1 seed: {rows[2][1] / rows[1][1]:.2f}×; "
+          f"vs {seeds} seeds on one thread: {rows[2][1] / rows[3][1]:.2f}×")
     exact, learner = one_time_cost(max(3, reps))
     print()
     print("| fresh process, tiny problem | wall time |\n|---|---:|")

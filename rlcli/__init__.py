@@ -13,7 +13,8 @@ __all__ = ["Result", "__version__", "solve"]
 
 
 def solve(spec: Any, **kwargs: Any) -> Result:
-    """Solve a spec (a path, a mapping, or a ``RunSpec``); see ``rlcli.api.solve``."""
+    """Solve a spec (a path, a mapping, or a ``rlcli.api.Loaded`` spec); see
+    ``rlcli.api.solve``."""
     from .api import solve as _solve
 
     return _solve(spec, **kwargs)

@@ -22,7 +22,7 @@ from .loader import Source, apply_overrides, load_spec_file
 from .models import FiniteMDP, LQModel, Model
 from .problems import PROBLEMS
 from .result import Result
-from .solvers.base import Progress, StopSignal, Task
+from .solvers.base import Anytime, Progress, StopSignal, Task
 from .solvers.checks import ensure_well_posed, initial_values
 from .solvers.kernels import avoiding_states
 from .solvers.registry import SOLVERS, default_algorithm
@@ -105,9 +105,12 @@ def with_default_solver(data: dict[str, Any]) -> dict[str, Any]:
         given = data.get("problem")
         problem: dict[str, Any] = given if isinstance(given, dict) else {}
         kind = problem.get("kind")
-        family = PROBLEMS[kind].family if isinstance(kind, str) and kind in PROBLEMS else None
+        entry = PROBLEMS[kind] if isinstance(kind, str) and kind in PROBLEMS else None
+        discount = problem.get("discount")
+        if discount is None and entry is not None and "discount" in entry.spec.model_fields:
+            discount = entry.spec.model_fields["discount"].default  # γ of the kind's default
         algorithm = default_algorithm(
-            family, problem.get("horizon", "infinite"), problem.get("discount")
+            None if entry is None else entry.family, problem.get("horizon", "infinite"), discount
         )
         data = {**data, "solver": {"algorithm": algorithm, **solver}}
     return data
@@ -358,9 +361,10 @@ def solve(
     prepared = prepare(loaded)
     settings = loaded.spec.solver
     entry = SOLVERS[settings.algorithm]
-    limit = time_limit if time_limit is not None else getattr(settings, "time_limit", None)
+    if time_limit is None and isinstance(settings, Anytime):
+        time_limit = settings.time_limit
     stop = stop or StopSignal()
-    stop.start(limit)
+    stop.start(time_limit)
     task = Task(np.random.default_rng(loaded.spec.seed), progress,
                 prepared.policy if entry.needs_policy else None, stop)
     try:

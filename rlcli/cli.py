@@ -16,12 +16,15 @@ import sys  # noqa: E402
 from collections.abc import Callable, Iterator, Sequence  # noqa: E402
 from contextlib import contextmanager  # noqa: E402
 from pathlib import Path  # noqa: E402
-from typing import Annotated, Any  # noqa: E402
+from typing import TYPE_CHECKING, Annotated, Any, NoReturn  # noqa: E402
 
 import typer  # noqa: E402
 
 from . import __version__  # noqa: E402
 from .defaults import EPISODES, MAX_STEPS  # noqa: E402
+
+if TYPE_CHECKING:
+    from .solvers.base import StopSignal
 
 app = typer.Typer(
     name="rlcli",
@@ -61,10 +64,18 @@ def _guard() -> Iterator[None]:
     except (typer.Exit, typer.Abort):
         raise
     except KeyboardInterrupt:
-        _stderr("interrupted")
-        raise typer.Exit(130) from None
+        _exit_now()
     except Exception as exc:
         raise typer.Exit(_report(exc)) from None
+
+
+def _exit_now() -> NoReturn:
+    """A second Ctrl-C: leave at once (exit 130), not waiting for the solver's threads to reach
+    a safe point. Files being written have removed their temporary copies already."""
+    _stderr("interrupted")
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(130)
 
 
 def _version(value: bool) -> None:
@@ -168,7 +179,7 @@ def _outputs(specs: list[Path], output: Path | None) -> Sequence[Path | None]:
         return [output]
     from .errors import Issue, SpecError
 
-    if output.exists() and not output.is_dir():
+    if (output.exists() and not output.is_dir()) or output.suffix in (".json", ".npz"):
         raise SpecError([Issue((), f"--output {output}: with several specs --output is a "
                                    "directory (one JSON result per spec), not a file")])
     paths = [output / f"{spec.stem}.json" for spec in specs]
@@ -194,7 +205,7 @@ def solve(
     seed: Annotated[int | None, typer.Option(help="Replace the spec's seed.")] = None,
     time_limit: Annotated[
         float | None,
-        typer.Option("--time-limit", metavar="SECONDS", min=0.0,
+        typer.Option("--time-limit", metavar="SECONDS",
                      help="Stop an iterative solver or learner here with the result so far "
                           "(exit code 3); replaces solver.time_limit."),
     ] = None,
@@ -214,30 +225,38 @@ def solve(
 ) -> None:
     """Solve specs and show (or write) the values, policy and convergence.
 
-    With several specs each result is shown under its spec's name (--json prints a JSON list),
-    and the exit code is the highest of theirs. Ctrl-C stops the running solver at its next
-    safe point: its result so far is shown and written, with "interrupted": true (exit 130).
+    With several specs each result is shown under its spec's name (--json prints a JSON list,
+    null for a spec that failed), and the exit code is the highest of theirs. Ctrl-C stops the
+    running solver at its next safe point: its result so far is shown and written, with
+    "interrupted": true, the other specs are skipped, and the exit code is 130.
     """
     worst = 0
     with _guard():
+        if time_limit is not None and not time_limit > 0:
+            from .errors import Issue, SpecError
+
+            raise SpecError([Issue((), f"--time-limit {time_limit:g}: a time limit must be "
+                                       "a positive number of seconds")])
         targets = _outputs(specs, output)
     results: list[str] = []
     with _interruptible() as stop:
-        for path, target in zip(specs, targets, strict=True):
+        for i, (path, target) in enumerate(zip(specs, targets, strict=True)):
+            if stop.interrupted:
+                _stderr(f"interrupted: skipped {', '.join(map(str, specs[i:]))}")
+                break
             code, text = _solve_one(path, target, solver, set_ or [], seed, time_limit, stop,
                                     json_, quiet, many=len(specs) > 1)
             worst = max(worst, code)
-            if text is not None:
-                results.append(text)
-            if stop.interrupted:
-                break
+            results.append("null" if text is None else text)
+    if stop.interrupted:
+        worst = 130  # whatever finished, the run as a whole was cut short
     if json_ and len(specs) > 1:
         sys.stdout.write("[\n" + ",\n".join(results) + "\n]\n")
     raise typer.Exit(worst)
 
 
 def _solve_one(path: Path, target: Path | None, solver: str | None, overrides: list[str],
-               seed: int | None, time_limit: float | None, stop: Any, json_: bool,
+               seed: int | None, time_limit: float | None, stop: StopSignal, json_: bool,
                quiet: bool, many: bool) -> tuple[int, str | None]:
     """Solve one spec, write and show its result; (exit code, its JSON if --json)."""
     try:
@@ -287,6 +306,8 @@ def validate(specs: Annotated[list[Path], typer.Argument(help="Spec files to che
         try:
             loaded = load(path)
             model = prepare(loaded).model
+        except KeyboardInterrupt:
+            _exit_now()
         except Exception as exc:
             worst = max(worst, _report(exc))
             continue

@@ -26,15 +26,21 @@ PARALLEL_NNZ = 2_000_000
 _POOL: Any = None  # (executor, workers), made on first use
 
 
+def cores() -> int:
+    """The cores this process may run on."""
+    import os
+
+    count = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return count or 1
+
+
 def _pool() -> tuple[Any, int] | None:
     """The thread pool for parallel products and its size, or None on a single core."""
     global _POOL
     if _POOL is None:
-        import os
         from concurrent.futures import ThreadPoolExecutor
 
-        cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-        workers = min(4, cores or 1)
+        workers = min(4, cores())
         _POOL = (
             (ThreadPoolExecutor(workers, thread_name_prefix="rlcli"), workers)
             if workers > 1

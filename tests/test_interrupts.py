@@ -85,19 +85,22 @@ def test_an_interrupted_learner_writes_the_tables_so_far(tmp_path: Path) -> None
 
 
 def test_a_second_interrupt_stops_at_once(tmp_path: Path) -> None:
-    """The second Ctrl-C does not wait for a safe point: the learner's kernel is cut short, so no
-    result is written — and no half-written file is left either."""
-    process, out = start(tmp_path, SLOW_LEARNER)
+    """The second Ctrl-C does not wait for a safe point: with a budget whose checkpoints are
+    seconds of compiled work apart, the process is gone within a second or two of it — with no
+    result (none was reached) and no half-written file."""
+    huge = SLOW_LEARNER.replace("episodes: 10000000", "episodes: 1000000000")
+    process, out = start(tmp_path, huge)
     time.sleep(6.0)
     process.send_signal(signal.SIGINT)
+    time.sleep(0.5)
+    second = time.monotonic()
     process.send_signal(signal.SIGINT)
     _, err = process.communicate(timeout=60)
+    assert time.monotonic() - second < 5.0, err
     assert process.returncode == 130, err
     assert "Traceback" not in err
-    leftovers = [p.name for p in tmp_path.iterdir() if p.name not in ("spec.yaml", "result.json")]
-    assert leftovers == []
-    if out.exists():  # the first interrupt may have won the race: then the file is whole
-        assert json.loads(out.read_text(encoding="utf-8"))["interrupted"] is True
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["spec.yaml"]
+    assert not out.exists()
 
 
 @pytest.mark.parametrize("how", ["option", "spec"])

@@ -309,9 +309,9 @@ def test_seeds_in_threads_learn_what_one_thread_learns(monkeypatch: pytest.Monke
     byte for byte apart from the time, as one thread running them one after another."""
     spec = dict(algorithm=algorithm, episodes=2000, seeds=6)
     threaded = solve(FROZEN_LAKE, **spec).to_json()
-    monkeypatch.setattr(driver, "_cores", lambda: 4)  # more threads than this machine's cores
+    monkeypatch.setattr(driver, "cores", lambda: 4)  # more threads than this machine's cores
     more = solve(FROZEN_LAKE, **spec).to_json()
-    monkeypatch.setattr(driver, "_cores", lambda: 0)  # none: every seed on the calling thread
+    monkeypatch.setattr(driver, "cores", lambda: 1)  # one thread: the seeds one after another
     sequential = solve(FROZEN_LAKE, **spec).to_json()
     assert without_wall_time(threaded) == without_wall_time(sequential)
     assert without_wall_time(more) == without_wall_time(sequential)

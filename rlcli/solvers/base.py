@@ -142,7 +142,15 @@ LQ = frozenset({"lq"})
 INFINITE = frozenset({"infinite"})
 
 
-class ExactConfig(Strict):
+class Anytime(Strict):
+    """Settings of a solver that can stop at any safe point with the answer so far."""
+
+    time_limit: Annotated[Real, Field(gt=0.0)] | None = Field(
+        None, description="Seconds; stop here (exit code 3) with the answer reached so far."
+    )
+
+
+class ExactConfig(Anytime):
     """Settings common to the iterative exact solvers (contract §2)."""
 
     tolerance: Annotated[Real, Field(gt=0.0)] = Field(
@@ -150,9 +158,6 @@ class ExactConfig(Strict):
     )
     max_iterations: Annotated[int, Field(ge=1)] = Field(
         10_000, description="Stop here (exit code 3) if the bound is not yet certified."
-    )
-    time_limit: Annotated[Real, Field(gt=0.0)] | None = Field(
-        None, description="Seconds; stop here (exit code 3) with the bound reached so far."
     )
     initial_values: InitialValues = Field(
         0.0, description="V at the start: one number, a list per state, or state -> value."

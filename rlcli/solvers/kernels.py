@@ -428,8 +428,10 @@ def finish(
     elif floor is not None:
         reason, how = "rounding_floor", floor_message(config.tolerance, floor, bound) + "; "
     else:
-        reason = task.stop.reason() or "max_iterations"
-        how = stopped_by(config, task) + "; "
+        # the sweeps ran out, or the stop signal cut them short (it is polled after each sweep)
+        out_of_sweeps = iterations >= config.max_iterations
+        reason = "max_iterations" if out_of_sweeps else task.stop.reason() or "max_iterations"
+        how = stopped_by(config, task, reason) + "; "
     return Solution(
         values=V,
         q_values=Q,
@@ -458,9 +460,9 @@ def floor_message(tolerance: float, floor: float, bound: float) -> str:
     )
 
 
-def stopped_by(config: Any, task: Task) -> str:
-    """Why an anytime solver stopped before meeting its criterion, in words."""
-    why = task.stop.reason()
+def stopped_by(config: Any, task: Task, why: str | None) -> str:
+    """Why an anytime solver stopped before meeting its criterion (``why``: a
+    ``Solution.stop_reason``), in words."""
     if why == "interrupted":
         return "interrupted"
     if why == "time_limit":

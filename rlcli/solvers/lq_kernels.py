@@ -13,7 +13,6 @@ numpy only at import; scipy is imported inside the functions that need it.
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -27,6 +26,7 @@ from ..linear_systems import (
     stabilizable_and_detectable,
 )
 from ..models import LQModel
+from .base import Progress
 
 # A relative residual ‖res‖_F / Σ‖terms‖_F above this means the equation was not solved to the
 # accuracy we report. Backward-stable solvers (scipy's QZ-based DARE, Bartels–Stewart Lyapunov)
@@ -35,8 +35,6 @@ from ..models import LQModel
 RESIDUAL_LIMIT = 1e-8
 # The forward pass of an infinite horizon runs this many stages unless the solver says otherwise.
 TRAJECTORY_STEPS = 100
-
-Progress = Callable[[int, float], None] | None
 
 
 def sym(M: np.ndarray) -> np.ndarray:

@@ -14,7 +14,7 @@ import numpy as np
 from pydantic import Field
 
 from ..models import FiniteMDP
-from .base import FINITE, INFINITE, ExactConfig, Solution, SolverEntry, Task
+from .base import FINITE, INFINITE, ExactConfig, Solution, SolverEntry, StopSignal, Task
 from .checks import initial_values
 from .kernels import (
     Bellman,
@@ -48,8 +48,10 @@ def evaluate(
     tolerance: float,
     kappa: float,
     max_sweeps: int,
+    stop: StopSignal,
 ) -> tuple[np.ndarray, int]:
-    """V^μ, exactly or by sweeps of (3.66) until the sweep change certifies ``tolerance``."""
+    """V^μ, exactly or by sweeps of (3.66) until the sweep change certifies ``tolerance`` (or
+    ``stop`` says stop: the improvement step then certifies what the sweeps reached)."""
     P_mu, r_mu = B.policy_system(mu)
     if exact:
         return solve_linear(P_mu, r_mu, B.gamma)[0], 1
@@ -57,7 +59,7 @@ def evaluate(
         new = iterate_policy(P_mu, r_mu, B.gamma, V, 1)
         change = float(np.abs(new - V).max(initial=0.0))
         V = new
-        if kappa * change <= tolerance:
+        if kappa * change <= tolerance or stop.reason():
             return V, sweep
     return V, max_sweeps
 
@@ -72,7 +74,9 @@ def solve(model: FiniteMDP, config: Config, task: Task) -> Solution:
     trace, sweeps, bound = [], 0, np.inf
     watch, floor = FloorWatch(), None
     for k in range(1, config.max_iterations + 1):
-        V, used = evaluate(B, mu, V, exact, eval_tolerance, c.kappa, config.max_iterations)
+        V, used = evaluate(
+            B, mu, V, exact, eval_tolerance, c.kappa, config.max_iterations, task.stop
+        )
         sweeps += used
         BV, Q = B.backup(V)
         V_star, bound = certify(V, BV, c, B.live)

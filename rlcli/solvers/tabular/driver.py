@@ -21,30 +21,30 @@ the run with the tables learned so far, scored like a finished run.
 
 from __future__ import annotations
 
-import os
 from collections.abc import Callable
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import ThreadPoolExecutor, wait
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
 
 from ...errors import Issue, SpecError
-from ...models import FiniteMDP
+from ...models import FiniteMDP, cores
 from ...sampler import Sampler
 from ..base import FINITE, INFINITE, Solution, SolverEntry, Task, deterministic_part
 from ..kernels import stopped_by
 from . import measures
-from .settings import ControlConfig, EpsilonGreedy, LearnerConfig, Softmax, TraceConfig
+from .settings import (
+    ControlConfig,
+    EpsilonGreedy,
+    LearnerConfig,
+    ReturnsConfig,
+    Softmax,
+    TraceConfig,
+)
 
 # Progress reports, trace rows and ‖Q − Q*‖∞ measurements per run; also where a run may stop.
 CHECKPOINTS = 50
-
-
-def _cores() -> int:
-    """The cores this process may run on."""
-    cores = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    return cores or 1
 
 
 @dataclass(frozen=True)
@@ -153,7 +153,7 @@ def learn(model: FiniteMDP, config: LearnerConfig, task: Task, rule: Rule) -> So
              for g in task.rng.spawn(config.seeds)]
     target = {"sarsa": tk.SARSA, "q_learning": tk.Q_LEARNING, "expected_sarsa": tk.EXPECTED_SARSA,
               "double_q": tk.DOUBLE_Q, "none": 0}[rule.target]
-    first_visit = bool(getattr(config, "first_visit", False))  # Monte Carlo's configs have it
+    first_visit = isinstance(config, ReturnsConfig) and config.first_visit
     lam, traces = 0.0, tk.NO_TRACES
     if isinstance(config, TraceConfig):
         lam = config.trace_decay
@@ -188,18 +188,22 @@ def learn(model: FiniteMDP, config: LearnerConfig, task: Task, rule: Rule) -> So
             s.lengths.append(out_length[:got])
 
     # Every seed stops at each checkpoint (and there polls ``task.stop``); seed 0 also records a
-    # trace row there: ‖Q − Q*‖∞ so far. The other seeds run meanwhile in threads — the kernels
+    # trace row there: ‖Q − Q*‖∞ so far. The seeds run in threads over the cores — the kernels
     # release the GIL — and each seed's numbers are the same however the seeds are scheduled.
+    # The calling thread only waits, so that it can take a signal (a second Ctrl-C) at once.
     chunks = min(CHECKPOINTS, total)
     stops = [-(-total * i // chunks) for i in range(1, chunks + 1)]  # ceil(total·i/chunks)
 
-    def run(s: _Seed, after: Callable[[], None] | None = None) -> None:
+    def run(s: _Seed, after: Callable[[], None] | None = None) -> str | None:
+        """The seed's budget, checkpoint by checkpoint; why it stopped early, if it did."""
         for stop in stops:
             advance(s, stop)
             if after is not None:
                 after()
-            if task.stop.reason():
-                return
+            why = task.stop.reason()
+            if why is not None and stop < stops[-1]:
+                return why
+        return None
 
     trace: list[dict[str, Any]] = []
     previous = [_estimate(seeds[0], predicting)]
@@ -214,17 +218,18 @@ def learn(model: FiniteMDP, config: LearnerConfig, task: Task, rule: Rule) -> So
         if task.progress:
             task.progress(int(seeds[0].counters[0]), error)
 
-    workers = min(len(seeds) - 1, _cores())
-    if workers <= 0:
-        for s in seeds:
-            run(s, record if s is seeds[0] else None)
-    else:
-        with ThreadPoolExecutor(workers, thread_name_prefix="rlcli-seed") as pool:
-            others = [pool.submit(run, s) for s in seeds[1:]]
-            run(seeds[0], record)
-            for done in others:
-                done.result()
-    return _solution(model, config, task, seeds, reference, trace, probabilities)
+    pool = ThreadPoolExecutor(min(len(seeds), cores()), thread_name_prefix="rlcli-seed")
+    try:
+        futures = [pool.submit(run, s, record if s is seeds[0] else None) for s in seeds]
+        while wait(futures, timeout=0.2).not_done:
+            pass  # between waits the calling thread runs signal handlers
+        reasons = [f.result() for f in futures]
+    except BaseException:  # e.g. a second Ctrl-C: do not wait for the seeds' next checkpoint
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown()
+    stopped = next((why for why in reasons if why is not None), None)
+    return _solution(model, config, task, stopped, seeds, reference, trace, probabilities)
 
 
 def _exploration(config: LearnerConfig, predicting: bool) -> tuple[int, np.ndarray, float]:
@@ -286,8 +291,8 @@ def _return_range(seeds: list[_Seed]) -> list[float]:
     return [float(returns.min()), float(returns.max())]
 
 
-def _solution(model: FiniteMDP, config: LearnerConfig, task: Task, seeds: list[_Seed],
-              ref: measures.Reference, trace: list[dict[str, Any]],
+def _solution(model: FiniteMDP, config: LearnerConfig, task: Task, stopped: str | None,
+              seeds: list[_Seed], ref: measures.Reference, trace: list[dict[str, Any]],
               probabilities: np.ndarray | None) -> Solution:
     """Seed 0's tables with every seed's measures; a run cut short says what stopped it."""
     episodes, steps = int(seeds[0].counters[0]), int(seeds[0].counters[1])
@@ -295,8 +300,7 @@ def _solution(model: FiniteMDP, config: LearnerConfig, task: Task, seeds: list[_
                                     [np.concatenate([np.zeros(0, np.int64), *s.lengths])
                                      for s in seeds])
     who = "seed 0 of " if len(seeds) > 1 else ""
-    stopped = task.stop.reason()
-    budget = (f"{'' if stopped is None else stopped_by(config, task) + '; '}"
+    budget = (f"{'' if stopped is None else stopped_by(config, task, stopped) + '; '}"
               f"{episodes:,} episodes ({steps:,} steps), {who}{len(seeds)} "
               f"seed{'s' * (len(seeds) > 1)}")
     common = {"converged": stopped is None, "stop_reason": stopped,

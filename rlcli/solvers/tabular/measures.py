@@ -9,6 +9,7 @@ from typing import Any
 
 import numpy as np
 
+from ...errors import SolverError
 from ...models import FiniteMDP
 from ..base import Task
 from ..evaluation import policy_values, start_value
@@ -46,6 +47,9 @@ def exact_reference(model: FiniteMDP, rng: np.random.Generator,
     config = solver.Config.model_validate({"algorithm": solver.ENTRY.name,
                                            "tolerance": EXACT_TOLERANCE})
     exact = solver.solve(model, config, Task(rng))
+    if not (exact.converged or exact.stop_reason == "rounding_floor"):
+        raise SolverError(f"the exact answer the learners are scored against was not certified "
+                          f"({exact.message}); the problem is too slow to solve exactly")
     assert exact.q_values is not None  # the infinite-horizon exact solvers always return Q
     reach = reachable(model, model.available)
     return Reference(exact.values, exact.q_values, reach,

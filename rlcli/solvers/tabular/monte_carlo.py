@@ -44,7 +44,7 @@ from pydantic import Field
 
 from ...schedules import RateSchedule, VisitsSchedule
 from .driver import Rule, learner
-from .settings import ControlConfig, LearnerConfig
+from .settings import ControlConfig, ReturnsConfig
 
 _VISITS = VisitsSchedule.model_validate({"kind": "visits"})
 _ALPHA = "Step size α ∈ (0, 1] or a schedule; default {kind: visits}, the running mean (3.113)."
@@ -52,7 +52,7 @@ _FIRST_VISIT = ("Count only the first visit of a pair (of a state, for V) in eac
                 "every visit, as in (3.113).")
 
 
-class Config(ControlConfig):
+class Config(ControlConfig, ReturnsConfig):
     """Monte Carlo control (3.111)–(3.113), first-visit by default."""
 
     algorithm: Literal["monte_carlo"]
@@ -67,7 +67,7 @@ class Config(ControlConfig):
                                          "episode outweigh the others.")
 
 
-class PredictionConfig(LearnerConfig):
+class PredictionConfig(ReturnsConfig):
     """Monte Carlo prediction of the spec's ``policy:``, every-visit by default."""
 
     algorithm: Literal["monte_carlo_prediction"]

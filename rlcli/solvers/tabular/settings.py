@@ -35,6 +35,7 @@ from pydantic import Field, field_validator, model_validator
 from ...defaults import EPISODES, MAX_STEPS
 from ...schedules import ConstantSchedule, LinearSchedule, RateSchedule, Schedule, check_range
 from ...spec import Count, Real, Strict
+from ..base import Anytime
 
 MAX_SEEDS = 10_000
 # The budget-only defaults (see the module docstring): ε and α fall linearly over the whole budget.
@@ -84,7 +85,7 @@ class UpperConfidenceBound(Strict):
 Exploration = Annotated[EpsilonGreedy | Softmax | UpperConfidenceBound, Field(discriminator="kind")]
 
 
-class LearnerConfig(Strict):
+class LearnerConfig(Anytime):
     """Settings every model-free learner shares: the budget, seeds and the step size α."""
 
     episodes: Count | None = Field(
@@ -103,8 +104,6 @@ class LearnerConfig(Strict):
                     "at first, then averaging, so that Q settles instead of fluctuating by O(α) "
                     "(Monte Carlo: 1/N(x, u)^0.6).")
     initial_q: Real = Field(0.0, description="Q at the start (above the optimum: optimistic).")
-    time_limit: Annotated[Real, Field(gt=0.0)] | None = Field(
-        None, description="Seconds; stop here (exit code 3) with the tables learned so far.")
 
     @field_validator("alpha")
     @classmethod
@@ -122,6 +121,14 @@ class LearnerConfig(Strict):
         if self.steps is not None:
             return True, self.steps
         return False, self.episodes if self.episodes is not None else EPISODES
+
+
+class ReturnsConfig(LearnerConfig):
+    """A learner from complete returns (Monte Carlo): which visits of a pair count."""
+
+    first_visit: bool = Field(
+        False, description="Count only the first visit of a pair (of a state, for V) in each "
+                           "episode; false: every visit, as in (3.113).")
 
 
 class ControlConfig(LearnerConfig):
