@@ -20,6 +20,11 @@ from .errors import Issue, Path, SpecError, dotted, format_issue
 # An alias re-uses a node; expanding aliases can turn a small file into a huge document
 # ("billion laughs"). Beyond this many values constructed *through aliases* we refuse.
 MAX_ALIAS_EXPANSION = 100_000
+# Collections inside collections: the deepest spec format (time-varying LQR matrices, a tabular
+# `outcomes` list) nests 5 levels, and every level costs a few Python frames in PyYAML's
+# recursive composer, in our builder and in validation; 100 is 20 times what a spec needs and
+# far below Python's recursion limit (1000 frames; the composer alone fails near 450 levels).
+MAX_DEPTH = 100
 # YAML 1.1 (PyYAML) reads `1e-8` as a string; YAML 1.2 and every user read it as a number.
 _FLOAT_12 = re.compile(r"[-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)")
 _STR_TAG, _MAP_TAG, _SEQ_TAG = (f"tag:yaml.org,2002:{t}" for t in ("str", "map", "seq"))
@@ -52,6 +57,33 @@ class Source:
         return SpecError(issues, lines=lines)
 
 
+def _too_deep(name: str, mark: Any, path: Path = ()) -> SpecError:
+    """The error for a node nested inside more than ``MAX_DEPTH`` collections, at that node."""
+    msg = f"nesting deeper than {MAX_DEPTH} levels; a spec needs only a few"
+    return SpecError(
+        [Issue(path, msg)], lines=[f"{name}:{mark.line + 1}:{mark.column + 1}: {msg}"]
+    )
+
+
+class _Loader(yaml.SafeLoader):
+    """PyYAML's safe loader, refusing to compose nodes nested deeper than ``MAX_DEPTH`` (its
+    composer is recursive: a document of 5000 nested ``[`` would raise ``RecursionError``)."""
+
+    def __init__(self, text: str, name: str):
+        super().__init__(text)
+        self.name = name
+        self.depth = 0  # collections enclosing the node being composed
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        if self.depth > MAX_DEPTH:
+            raise _too_deep(self.name, self.peek_event().start_mark)
+        self.depth += 1
+        try:
+            return super().compose_node(parent, index)
+        finally:
+            self.depth -= 1
+
+
 def did_you_mean(name: str, choices: Any) -> str:
     """`` did you mean 'x'?`` when a close name exists, else an empty string."""
     close = difflib.get_close_matches(str(name), [str(c) for c in choices], n=1, cutoff=0.6)
@@ -68,6 +100,8 @@ class _Builder:
         self.expanded = 0
 
     def build(self, node: yaml.Node, path: Path) -> Any:
+        if len(path) > MAX_DEPTH:  # nodes re-used through aliases can nest deeper than composed
+            raise _too_deep(self.source.name, node.start_mark, path)
         self.source.positions[path] = (node.start_mark.line + 1, node.start_mark.column + 1)
         if id(node) in self.seen:  # reached again through an alias
             self.expanded += 1
@@ -123,7 +157,7 @@ class _Builder:
 def parse_yaml(text: str, name: str) -> tuple[Any, Source]:
     """Parse one YAML document, returning its data and a ``Source`` with positions."""
     source = Source(name)
-    loader = yaml.SafeLoader(text)
+    loader = _Loader(text, name)
     try:
         node = loader.get_single_node()
         if node is None:
