@@ -205,6 +205,7 @@ def prepare(loaded: Loaded) -> Prepared:
             initial_values(model, spec.solver.initial_values)
         entry = SOLVERS[spec.solver.algorithm]
         ensure_well_posed(model, policy if entry.needs_policy else None, entry.negative_models)
+        _check_learner_start(spec, model)
         if (hasattr(spec.solver, "initial_values") and entry.negative_models
                 and model.discount == 1.0 and model.horizon is None and avoiding_states(model).any()
                 and initial_values(model, spec.solver.initial_values).any()):
@@ -214,6 +215,23 @@ def prepare(loaded: Loaded) -> Prepared:
     except SpecError as exc:
         raise loaded.source.error(exc.issues) from None
     return Prepared(loaded, model, policy)
+
+
+def _check_learner_start(spec: RunSpec, model: FiniteMDP) -> None:
+    """A learner's episodes start from p(x0): refuse here, as ``learning.learn`` would, a start
+    distribution with no mass on a non-terminal state (so ``validate`` finds it too)."""
+    from .learning import LearnerConfig
+
+    if not isinstance(spec.solver, LearnerConfig) or (model.initial[~model.terminal] > 0).any():
+        return
+    if getattr(spec.problem, "initial", None) is not None:
+        path: tuple[str, ...] = ("problem", "initial")
+    elif getattr(spec.problem, "terminal_states", None):  # every state terminal, p(x0) uniform
+        path = ("problem", "terminal_states")
+    else:
+        path = ("problem",)
+    raise SpecError([Issue(path, "every initial state is terminal: episodes would have no "
+                                 "steps to learn from")])
 
 
 def solve(
