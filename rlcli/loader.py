@@ -157,7 +157,13 @@ class _Builder:
 def parse_yaml(text: str, name: str) -> tuple[Any, Source]:
     """Parse one YAML document, returning its data and a ``Source`` with positions."""
     source = Source(name)
-    loader = _Loader(text, name)
+    try:
+        loader = _Loader(text, name)
+    except yaml.reader.ReaderError as exc:  # the reader checks every character up front
+        line = text.count("\n", 0, exc.position) + 1
+        col = exc.position - (text.rfind("\n", 0, exc.position) + 1) + 1
+        msg = f"invalid YAML: unacceptable character U+{exc.character:04X} ({exc.reason})"
+        raise SpecError([Issue((), msg)], lines=[f"{name}:{line}:{col}: {msg}"]) from None
     try:
         node = loader.get_single_node()
         if node is None:
