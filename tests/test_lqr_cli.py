@@ -216,3 +216,16 @@ def test_horizon_too_large_for_memory_is_refused_before_allocating(tmp_path: Pat
         assert run.returncode == 1, run.stderr
         assert "horizon N = 100000000000 would need about" in run.stderr and "GiB" in run.stderr
         assert "Traceback" not in run.stderr
+
+
+def test_trajectory_too_long_for_memory_is_refused_before_allocating(tmp_path: Path) -> None:
+    """Found by benchmarks/fuzz.py: trajectory_steps = 10^12 passed validate, then numpy's
+    MemoryError reached the last-resort handler ("error: out of memory")."""
+    spec = tmp_path / "long.yaml"
+    spec.write_text("problem: {kind: lqr, A: [[0.5]], B: [[1]], Q: [[1]], R: [[1]], x0: [1]}\n"
+                    "solver: {algorithm: riccati, trajectory_steps: 1000000000000}\n")
+    for command in ("validate", "solve"):
+        run = rlcli(command, spec)
+        assert run.returncode == 1, run.stderr
+        assert "trajectory_steps = 1000000000000 stages would need about" in run.stderr
+        assert "out of memory" not in run.stderr and "Traceback" not in run.stderr

@@ -383,7 +383,8 @@ def check_infinite_horizon(model: LQModel, names: dict[str, str], issues: IssueL
 def prepare(spec: Any, model: LQModel) -> np.ndarray | None:
     """The spec's ``policy:`` as gains K ((m, n), or (N, m, n) per stage), checked against the
     model — an infinite horizon needs ρ(√γ(A − BK)) < 1, or the policy's cost is infinite —
-    and no finite-MDP solver settings on an lqr problem. Issues are raised together."""
+    and no finite-MDP solver settings on an lqr problem. Issues are raised together. Then a
+    forward pass of ``trajectory_steps`` must fit in memory (``ModelError``)."""
     issues = IssueList(())
     fields: set[str] = getattr(spec.solver, "model_fields_set", set())
     for key in FINITE_MDP_SETTINGS:
@@ -418,6 +419,13 @@ def prepare(spec: Any, model: LQModel) -> np.ndarray | None:
             elif model.horizon is None and K.ndim == 2:
                 check_stable(model, K, issues)
     issues.raise_if_any()
+    steps = getattr(spec.solver, "trajectory_steps", None)
+    if steps is not None and model.horizon is None:
+        # x_k and u_k of the forward pass, as arrays and again as the result's JSON-ready lists
+        # (as for a finite horizon's P_k and K_k in ``build``)
+        n, m = model.n_states, model.n_inputs
+        ensure_fits(5 * 8 * (steps + 1) * (n + m),
+                    f"a forward pass of trajectory_steps = {steps} stages")
     return K
 
 
