@@ -30,3 +30,18 @@ def test_small_matvec_without_scipy_matches_dense() -> None:
     v = np.array([1.0, 2.0, 3.0, 4.0])
     np.testing.assert_array_equal(P.matvec(v), P.dense() @ v)
     np.testing.assert_array_equal(P.rmatvec(v), P.dense().T @ v)
+
+
+def test_forest_builds_in_memory_linear_in_its_states() -> None:
+    """Found by benchmarks/fuzz.py: p(x0) came from ``np.eye(S)[0]``, an S×S matrix — 75 GiB
+    for S = 10^5, so a forest the memory check allowed failed with numpy's MemoryError."""
+    import tracemalloc
+
+    tracemalloc.start()
+    try:
+        model = api.build_model(api.load({"problem": {"kind": "forest", "states": 20_000}}))
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert model.initial[0] == 1.0 and model.initial.sum() == 1.0
+    assert peak < 50 * 2**20, f"peak {peak / 2**20:.0f} MiB"  # np.eye(20000) alone is 3 GiB

@@ -27,6 +27,8 @@ def build(spec: ForestProblem, seed: int = 0) -> FiniteMDP:
     R[0, S - 1] = spec.r1
     R[1, 1:] = 1.0
     R[1, S - 1] = spec.r2
+    initial = np.zeros(S)
+    initial[0] = 1.0  # every forest starts in age class 0
     return FiniteMDP(
         states=NumberedNames(S),
         actions=("wait", "cut"),
@@ -34,7 +36,7 @@ def build(spec: ForestProblem, seed: int = 0) -> FiniteMDP:
         R=R,
         available=np.ones((2, S), bool),
         terminal=np.zeros(S, bool),
-        initial=np.eye(S)[0],
+        initial=initial,
         terminal_reward=np.zeros(S),
         discount=spec.discount,
         horizon=None if spec.horizon == "infinite" else spec.horizon,
