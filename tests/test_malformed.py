@@ -151,3 +151,21 @@ def test_problem_too_large_to_build_is_a_message_not_a_traceback(
     no_traceback(result)
     assert result.exit_code in (1, 2), result.output
     assert "memory" in result.stderr, result.stderr
+
+
+@pytest.mark.parametrize("command", ["validate", "solve"])
+@pytest.mark.parametrize(
+    "problem", ["{kind: forest, horizon: 1000000000000}", "{kind: tictactoe, horizon: 10000000}"]
+)
+def test_finite_horizon_too_long_for_memory_is_a_message(
+    command: str, problem: str, runner: CliRunner, monkeypatch, tmp_path: Path
+) -> None:
+    """Found with the fuzzer's huge numbers: a horizon of 10^12 stages passed validate, then
+    numpy failed allocating V_k per stage (MemoryError, or ValueError for N ≥ 2^63)."""
+    monkeypatch.chdir(tmp_path)
+    Path("long.yaml").write_text(f"problem: {problem}\n")
+    result = runner.invoke(app, [command, "long.yaml"])
+    no_traceback(result)
+    assert result.exit_code == 1, result.output
+    assert "horizon N = " in result.stderr and "memory" in result.stderr, result.stderr
+    assert "error:" not in result.stderr, result.stderr

@@ -59,9 +59,26 @@ BUILDERS = {
 }  # kind -> module
 
 
+# A finite-horizon answer holds V_k, μ_k and the state distribution d_k for every stage, and Q_k
+# while that stays small (solvers/finite_horizon.py: at most 5·10^6 numbers), as arrays and again
+# as the result's JSON-ready lists and text: about 100 bytes a number (measured on Frozen Lake).
+STAGE_NUMBER_BYTES = 100
+STORED_Q_NUMBERS = 5_000_000
+
+
 def build(problem: Any, seed: int = 0) -> Any:
-    """Build the model of a validated ``problem`` spec; ``seed`` feeds generated problems."""
+    """Build the model of a validated ``problem`` spec; ``seed`` feeds generated problems. A
+    finite horizon must leave room for its per-stage answer (lqr checks its own)."""
     import importlib
 
+    from ..models import FiniteMDP
+
     module = importlib.import_module(f"{__package__}.{BUILDERS[problem.kind]}")
-    return module.build(problem, seed)
+    model = module.build(problem, seed)
+    if isinstance(model, FiniteMDP) and model.horizon is not None:
+        N, n = model.horizon, model.n_states
+        q = N * n * model.n_actions
+        numbers = 3 * (N + 1) * n + (q if q <= STORED_Q_NUMBERS else 0)
+        ensure_fits(STAGE_NUMBER_BYTES * numbers,
+                    f"a finite-horizon problem with {n} state{'s' * (n != 1)} and horizon N = {N}")
+    return model
