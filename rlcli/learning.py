@@ -27,6 +27,7 @@ from pydantic import BeforeValidator, Field, field_validator, model_validator
 from .config import Real, Strict
 from .errors import Issue, SpecError
 from .models import FiniteMDP
+from .problems import ensure_fits
 
 if TYPE_CHECKING:
     from .solvers.solution import Solution
@@ -155,7 +156,10 @@ class UpperConfidenceBound(Strict):
 
 
 Exploration = Annotated[EpsilonGreedy | Softmax | UpperConfidenceBound, Field(discriminator="kind")]
-Count = Annotated[int, Field(ge=1, strict=True)]
+# Budgets are int64 counters in the compiled loops (2^63 and up cannot even be passed to them);
+# 10^15 steps is years of learning.
+MAX_COUNT = 10**15
+Count = Annotated[int, Field(ge=1, le=MAX_COUNT, strict=True)]
 
 
 class LearnerConfig(Strict):
@@ -289,11 +293,15 @@ def learn(model: FiniteMDP, config: LearnerConfig, rng: np.random.Generator, pro
     if not (model.initial[~model.terminal] > 0).any():
         raise SpecError([Issue(("problem",), "every initial state is terminal: episodes would "
                                              "have no steps to learn from")])
+    n, m = model.n_states, model.n_actions
+    mc = method.kernel == "mc"  # Q, N and up to two more tables per seed; MC's episode buffers
+    ensure_fits(config.seeds * 8 * (4 * n * m + 3 * n) + (24 * config.max_steps if mc else 0),
+                f"learning with {config.seeds} seed{'s' * (config.seeds != 1)} on {n} states × "
+                f"{m} actions" + (f", episodes of up to {config.max_steps} steps" if mc else ""))
     predicting = probabilities is not None
     reference = _exact_reference(model, rng, probabilities)
     env = _environment(model)
     by_steps, total = config.budget()
-    n, m = model.n_states, model.n_actions
     explore_kind, explore, ucb_c = _exploration(config, predicting)
     alpha = _encode(config.alpha)
     policy_cdf = np.ones((1, 1)) if probabilities is None else np.cumsum(probabilities, axis=1)

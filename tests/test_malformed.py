@@ -169,3 +169,25 @@ def test_finite_horizon_too_long_for_memory_is_a_message(
     assert result.exit_code == 1, result.output
     assert "horizon N = " in result.stderr and "memory" in result.stderr, result.stderr
     assert "error:" not in result.stderr, result.stderr
+
+
+@pytest.mark.parametrize(
+    "solver",
+    [
+        "{algorithm: monte_carlo, episodes: 1, max_steps: 1000000000000}",  # its episode buffers
+        "{algorithm: q_learning, episodes: 1, seeds: 10000}",  # 10^4 Q tables of 10^5 × 4
+    ],
+)
+def test_learner_too_large_for_memory_is_a_message(
+    solver: str, runner: CliRunner, monkeypatch, tmp_path: Path
+) -> None:
+    """Found with the fuzzer's huge numbers: numpy's MemoryError reached the last-resort
+    handler; now the memory check refuses the run before it allocates."""
+    monkeypatch.chdir(tmp_path)
+    Path("big.yaml").write_text("problem: {kind: random, states: 100000, actions: 4, successors: 2}\n"
+                                f"solver: {solver}\n")
+    result = runner.invoke(app, ["solve", "big.yaml"])
+    no_traceback(result)
+    assert result.exit_code == 1, result.output
+    assert "learning with" in result.stderr and "memory" in result.stderr, result.stderr
+    assert "error:" not in result.stderr, result.stderr
