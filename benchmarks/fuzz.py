@@ -1,0 +1,78 @@
+"""Fuzz `rlcli validate` and `rlcli solve` with mutated shipped specs; not a test.
+
+    python benchmarks/fuzz.py --cases 10000 --seed 0
+
+Case i is made from ``random.Random(f"{seed}:{i}")``, so ``--first I --cases 1`` replays it.
+The mutation engine, the worker and the rules for what is allowed are in ``tests/fuzzing.py``
+(shared with ``tests/test_fuzz.py``). Prints the count of each outcome per command and every
+finding; ``--save FILE`` also writes the findings as JSON lines (spec, mutations, file content).
+"""
+
+from __future__ import annotations
+
+import argparse
+import random
+import sys
+import tempfile
+import time
+from collections import Counter
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
+
+import fuzzing
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--cases", type=int, default=10_000)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--first", type=int, default=0, help="Index of the first case.")
+    parser.add_argument("--timeout", type=float, default=10.0, help="Seconds per command.")
+    parser.add_argument("--save", type=Path, help="Write the findings here as JSON lines.")
+    parser.add_argument("--progress", type=int, default=500, help="Report every N cases.")
+    args = parser.parse_args()
+
+    counts: Counter[str] = Counter()
+    findings: list[tuple[int, fuzzing.Verdict]] = []
+    start = time.perf_counter()
+    with tempfile.TemporaryDirectory() as workdir:
+        worker = fuzzing.Worker(workdir, timeout=args.timeout)
+        try:
+            for i in range(args.first, args.first + args.cases):
+                case = fuzzing.mutate(random.Random(f"{args.seed}:{i}"))
+                verdict = fuzzing.check(worker, case)
+                counts.update(verdict.outcomes)
+                if verdict.findings:
+                    findings.append((i, verdict))
+                    print(f"case {i}: {verdict.describe()}\n", flush=True)
+                done = i - args.first + 1
+                if args.progress and done % args.progress == 0:
+                    print(f"... {done} cases, {len(findings)} with findings, "
+                          f"{time.perf_counter() - start:.0f} s", file=sys.stderr, flush=True)
+        finally:
+            worker.stop()
+    elapsed = time.perf_counter() - start
+
+    print(f"{args.cases} cases (seed {args.seed}, first {args.first}) in {elapsed:.0f} s "
+          f"({1000 * elapsed / max(args.cases, 1):.0f} ms per case), "
+          f"{worker.restarts} worker restarts")
+    for command in ("validate", "solve"):
+        print(f"  {command}:")
+        for label, n in sorted(counts.items()):
+            if label.startswith(command):
+                print(f"    {label[len(command) + 1:]:40s} {n:6d}")
+    print(f"  cases with findings: {len(findings)}")
+    kinds = Counter(f.split(":", 1)[0] + ":" + f.split(":", 1)[1][:60]
+                    for _, v in findings for f in v.findings)
+    for kind, n in kinds.most_common():
+        print(f"    {n:5d}  {kind}")
+    if args.save is not None:
+        with args.save.open("w", encoding="utf-8") as f:
+            for i, verdict in findings:
+                f.write(f'{{"case": {i}, "verdict": {fuzzing.to_json(verdict)}}}\n')
+    return 1 if findings else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
