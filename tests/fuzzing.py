@@ -121,10 +121,10 @@ def _vocabulary() -> tuple[list[str], list[str]]:
     for data in CORPUS.values():
         walk(parse_yaml(data.decode("utf-8"), "spec")[0])
     # Names the shipped specs do not use: every algorithm and kind, and the other choices.
-    from rlcli.solvers.registry import MODULES
-    from rlcli.spec import PROBLEMS
+    from rlcli.solvers.registry import SOLVERS
 
-    values.update(MODULES, PROBLEMS)
+    values.update(SOLVERS)
+    values.update(["tabular", "gridworld", "forest", "random", "lqr", "tictactoe"])
     values.update(["softmax", "ucb", "constant", "linear", "exponential", "visits",
                    "replacing", "iterative", "stochastic", "result", "random", "frozen_lake_8x8"])
     return sorted(keys), sorted(values)
@@ -230,12 +230,12 @@ def _mutate_mapping(rng: random.Random, doc: dict[Any, Any]) -> str | None:
     what = rng.choice(["delete", "retype", "rename", "copy", "algorithm", "replace", "replace",
                        "replace"])
     if what == "algorithm":  # another solver for the same problem
-        from rlcli.solvers.registry import MODULES
+        from rlcli.solvers.registry import SOLVERS
 
         solver = doc.get("solver")
         if not isinstance(solver, dict):
             solver = doc["solver"] = {}
-        solver["algorithm"] = rng.choice(sorted(MODULES))
+        solver["algorithm"] = rng.choice(sorted(SOLVERS))
         return f"set solver.algorithm to {solver['algorithm']!r}"
     if what == "replace":
         path, old = rng.choice(nodes)

@@ -191,3 +191,21 @@ def test_learner_too_large_for_memory_is_a_message(
     assert result.exit_code == 1, result.output
     assert "learning with" in result.stderr and "memory" in result.stderr, result.stderr
     assert "error:" not in result.stderr, result.stderr
+
+
+@pytest.mark.parametrize("command", ["validate", "solve"])
+def test_tabular_numbered_states_too_many_are_refused_before_naming_them(
+    command: str, runner: CliRunner, monkeypatch, tmp_path: Path
+) -> None:
+    """Found by benchmarks/fuzz.py: ``states: 2^63`` made 2^63 state names before the memory
+    check (a hang); now the size is checked first."""
+    monkeypatch.chdir(tmp_path)
+    Path("huge.yaml").write_text(
+        "problem: {kind: tabular, states: 1000000000000, actions: 2, discount: 0.9, "
+        "transitions: {}}\n"
+    )
+    result = runner.invoke(app, [command, "huge.yaml"])
+    no_traceback(result)
+    assert result.exit_code == 1, result.output
+    assert "a tabular MDP with 1000000000000 states" in result.stderr, result.stderr
+    assert "memory" in result.stderr and "error:" not in result.stderr, result.stderr

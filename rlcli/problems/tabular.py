@@ -49,10 +49,12 @@ class Names:
 
 def build(spec: TabularProblem, seed: int = 0) -> FiniteMDP:
     issues = IssueList()
+    # ``states: N`` names N states: check the size before making the names (~130 bytes each
+    # with their index), or a huge N hangs here.
+    n, m = (len(x) if isinstance(x, list) else x for x in (spec.states, spec.actions))
+    ensure_fits(8 * 6 * n * m + 130 * (n + m), f"a tabular MDP with {n} states and {m} actions")
     S = names(spec.states)
     A = names(spec.actions)
-    n, m = len(S), len(A)
-    ensure_fits(8 * 6 * n * m, f"a tabular MDP with {n} states and {m} actions")
     X = Names("state", S, issues, ("states",))
     U = Names("action", A, issues, ("actions",))
     issues.raise_if_any()  # everything below is about names; duplicates would only confuse it
