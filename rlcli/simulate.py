@@ -268,6 +268,10 @@ def _check_counts(episodes: int, max_steps: int) -> None:
         issues.append(f"--max-steps {max_steps}: the time limit must be at least 1 step")
     if issues:
         raise SpecError([Issue((), m) for m in issues])
+    from .problems import ensure_fits
+
+    # The episodes run side by side: state, returns, length ... about 150 bytes each (measured).
+    ensure_fits(200 * episodes, f"simulating {episodes} episodes at once")
 
 
 def _model_and_policy(

@@ -515,3 +515,13 @@ def test_invalid_spec_is_reported_located(runner: CliRunner, tmp_path: Path) -> 
                     encoding="utf-8")
     err = refused(runner, tmp_path, spec)
     assert f"{spec}:1:" in err and "problem.discount" in err, err
+
+
+def test_too_many_episodes_for_memory_is_a_message(runner: CliRunner) -> None:
+    """Found while probing the fuzzer's huge numbers: --episodes 10^12 was numpy's MemoryError
+    (and 2^64 a ValueError) through the last-resort handler; now the memory check refuses it."""
+    for episodes in (10**12, 2**64):
+        result = run(runner, "simulate", FROZEN_LAKE, "--episodes", episodes)
+        assert result.exit_code == 1, result.output
+        assert f"simulating {episodes} episodes" in result.stderr and "memory" in result.stderr
+        assert "error:" not in result.stderr, result.stderr
