@@ -3,6 +3,8 @@
     python benchmarks/fuzz.py --cases 10000 --seed 0
 
 Case i is made from ``random.Random(f"{seed}:{i}")``, so ``--first I --cases 1`` replays it.
+``--sweep`` runs the systematic cases instead (``fuzzing.sweep``: each node of each spec
+replaced by each special value, each key deleted).
 The mutation engine, the worker and the rules for what is allowed are in ``tests/fuzzing.py``
 (shared with ``tests/test_fuzz.py``). Prints the count of each outcome per command and every
 finding; ``--save FILE`` also writes the findings as JSON lines (spec, mutations, file content).
@@ -31,7 +33,12 @@ def main() -> int:
     parser.add_argument("--timeout", type=float, default=10.0, help="Seconds per command.")
     parser.add_argument("--save", type=Path, help="Write the findings here as JSON lines.")
     parser.add_argument("--progress", type=int, default=500, help="Report every N cases.")
+    parser.add_argument("--sweep", action="store_true",
+                        help="Instead: every node of every spec replaced by each special value.")
     args = parser.parse_args()
+    if args.sweep:
+        swept = list(fuzzing.sweep())
+        args.first, args.cases = 0, len(swept)
 
     counts: Counter[str] = Counter()
     findings: list[tuple[int, fuzzing.Verdict]] = []
@@ -40,7 +47,8 @@ def main() -> int:
         worker = fuzzing.Worker(workdir, timeout=args.timeout)
         try:
             for i in range(args.first, args.first + args.cases):
-                case = fuzzing.mutate(random.Random(f"{args.seed}:{i}"))
+                case = (swept[i] if args.sweep
+                        else fuzzing.mutate(random.Random(f"{args.seed}:{i}")))
                 verdict = fuzzing.check(worker, case)
                 counts.update(verdict.outcomes)
                 if verdict.findings:
@@ -54,7 +62,8 @@ def main() -> int:
             worker.stop()
     elapsed = time.perf_counter() - start
 
-    print(f"{args.cases} cases (seed {args.seed}, first {args.first}) in {elapsed:.0f} s "
+    what = "sweep" if args.sweep else f"seed {args.seed}, first {args.first}"
+    print(f"{args.cases} cases ({what}) in {elapsed:.0f} s "
           f"({1000 * elapsed / max(args.cases, 1):.0f} ms per case), "
           f"{worker.restarts} worker restarts")
     for command in ("validate", "solve"):

@@ -14,6 +14,9 @@
 - on the text: duplicate a key (a block ``key:`` line, or an item of a flow mapping);
 - on the bytes: truncate the file at a random byte, or overwrite one byte with a random byte.
 
+``sweep`` instead makes every single replacement of every node by each of ``SWEEP_VALUES``
+(and every key deletion), systematically.
+
 The data is parsed with rlcli's own loader (PyYAML alone reads ``1e-8`` as a string), and when
 an earlier mutation left text that no longer parses, a text or byte mutation is used instead.
 
@@ -39,9 +42,9 @@ tables, or ``--output`` to a ``.json`` or ``.npz`` file.
 - ``validate`` and ``solve`` agree: a spec that validates is not refused by ``solve`` with
   exit 2, and one ``validate`` refuses is refused by ``solve`` too;
 - each command finishes within the time cap. A timeout is a finding, unless the spec asks for
-  a large budget (a ``BUDGET_KEYS`` setting ≥ ``LARGE_BUDGET``: e.g. ``episodes: 10**12`` or
-  ``horizon: 10**5``), which is a long run by request, counted as ``timeout (large budget
-  requested)``.
+  a long run (``long_run_requested``: a ``BUDGET_KEYS`` setting ≥ ``LARGE_BUDGET``, e.g.
+  ``episodes: 10**12`` or ``horizon: 10**5``, or ``tolerance: 1e-300``, which only
+  ``max_iterations`` ends), counted as ``timeout (long run requested)``.
 """
 
 from __future__ import annotations
@@ -75,6 +78,7 @@ WARM_UP_TIMEOUT = 600.0
 BUDGET_KEYS = frozenset({"episodes", "steps", "max_iterations", "max_steps", "seeds", "horizon",
                          "trajectory_steps"})
 LARGE_BUDGET = 10**5
+TINY_TOLERANCE = 1e-15
 HUGE = (10**12, 10**30, 2**63, 2**64, 1e308, -(10**12))
 NEGATIVE = (-1, -0.5, -(10**12))
 BOUNDARY = (1, 1.0, 0.5, 2, 0.999999, 1e-12, 1e-300)  # numbers at the edges of ranges
@@ -316,6 +320,30 @@ def mutate(rng: random.Random, spec: str | None = None) -> Case:
     return Case(name, data, done, rng.choice(SOLVE_MODES))
 
 
+SWEEP_VALUES: tuple[Any, ...] = (*HUGE, -1, -0.5, math.nan, math.inf, -math.inf, [], {}, None,
+                                 True, 0, 1, 0.5, 2, 1e-300, "x")
+
+
+def sweep() -> Iterator[Case]:
+    """Every single replacement of every node of every shipped spec by each of
+    ``SWEEP_VALUES``, and the deletion of every key: the systematic complement of ``mutate``."""
+    for name in sorted(CORPUS):
+        paths = [path for path, _ in _nodes(_parse(CORPUS[name]))]
+        for path in paths:
+            for value in ("delete", *SWEEP_VALUES):
+                doc = _parse(CORPUS[name])
+                parent = _parent(doc, path)
+                if value == "delete":
+                    if not isinstance(parent, dict):
+                        continue
+                    del parent[path[-1]]
+                    what = f"delete {_show(path)}"
+                else:
+                    parent[path[-1]] = value
+                    what = f"replace {_show(path)} by {value!r}"
+                yield Case(name, _dump(doc), [what], ("--json",))
+
+
 # --- running -----------------------------------------------------------------------------------
 
 
@@ -437,12 +465,16 @@ _LOCATED = re.compile(r"^(?P<file>.+?):(?P<line>\d+):(?P<col>\d+): \S")
 ALLOWED_EXIT_1 = frozenset({"ModelError", "SolverError"})
 
 
-def large_budget(data: bytes) -> bool:
-    """Whether the spec asks for a long run: a budget key with a value ≥ ``LARGE_BUDGET``."""
+def long_run_requested(data: bytes) -> bool:
+    """Whether the spec asks for a long run: a budget setting ≥ ``LARGE_BUDGET``, or a
+    ``tolerance`` below ``TINY_TOLERANCE``, which float64 cannot certify, so the solver runs to
+    ``max_iterations`` (10^4 sweeps by default)."""
     doc = _parse(data)
     return doc is not None and any(
-        isinstance(v, int | float) and not isinstance(v, bool) and v >= LARGE_BUDGET
-        and path[-1] in BUDGET_KEYS for path, v in _nodes(doc))
+        isinstance(v, int | float) and not isinstance(v, bool)
+        and ((path[-1] in BUDGET_KEYS and v >= LARGE_BUDGET)
+             or (path[-1] == "tolerance" and 0 < v < TINY_TOLERANCE))
+        for path, v in _nodes(doc))
 
 
 def located(line: str, file: str, data: bytes) -> bool:
@@ -467,8 +499,8 @@ def judge(case: Case, run: Run, file: str) -> list[str]:
     if run.died:
         return [f"the worker process died ({run.died})"]
     if run.timeout:
-        if not large_budget(case.data):
-            problems.append("timed out without asking for a large budget")
+        if not long_run_requested(case.data):
+            problems.append("timed out without asking for a long run")
         return problems
     text = run.stdout + run.stderr
     if "Traceback" in text:
@@ -524,7 +556,7 @@ def check(worker: Worker, case: Case) -> Verdict:
         findings.append(f"validate refused what solve accepted (exit {solve.exit_code})")
     labels = [outcome(run) for run in runs]
     if solve.timeout and not findings:
-        labels[1] = "solve timeout (large budget requested)"
+        labels[1] = "solve timeout (long run requested)"
     return Verdict(case, runs, labels, findings)
 
 
