@@ -229,3 +229,17 @@ def test_trajectory_too_long_for_memory_is_refused_before_allocating(tmp_path: P
         assert run.returncode == 1, run.stderr
         assert "trajectory_steps = 1000000000000 stages would need about" in run.stderr
         assert "out of memory" not in run.stderr and "Traceback" not in run.stderr
+
+
+def test_policy_cost_overflowing_is_a_message(tmp_path: Path) -> None:
+    """Found by benchmarks/fuzz.py --sweep: R = 1e308 made Q + KᵀRK infinite and scipy's
+    Lyapunov solver raised ValueError through the last-resort handler."""
+    spec = tmp_path / "huge_r.yaml"
+    spec.write_text("problem: {kind: lqr, A: [[1.0, 0.1], [0.0, 1.0]], B: [[0.005], [0.1]], "
+                    "Q: [[1, 0], [0, 1]], R: [[1e308]], x0: [1, 0]}\n"
+                    "policy: {kind: linear, K: [[1.0, 2.0]]}\n"
+                    "solver: {algorithm: policy_evaluation}\n")
+    run = rlcli("solve", spec, "--json")
+    assert run.returncode == 1 and run.stdout == ""
+    assert "numerical breakdown" in run.stderr and "error:" not in run.stderr, run.stderr
+    assert "Traceback" not in run.stderr and "Warning" not in run.stderr, run.stderr

@@ -278,12 +278,18 @@ def lyapunov(model: LQModel, K: np.ndarray) -> tuple[np.ndarray, float]:
 
     The caller has checked ρ(Ã − B̃K) < 1, so the solution is unique and P = Σ_k (Ãclᵀ)^k M Ãcl^k.
     """
-    from scipy.linalg import solve_discrete_lyapunov
+    from scipy.linalg import LinAlgError, solve_discrete_lyapunov
 
     A, B = scaled(model)
     Acl = A - B @ K
     M = sym(model.Q + K.T @ model.R @ K)
-    P = sym(solve_discrete_lyapunov(Acl.T, M))
+    if not np.isfinite(M).all():  # scipy would raise ValueError on it
+        raise SolverError("numerical breakdown: Q + KᵀRK is not finite (entries too large "
+                          "for double precision?)")
+    try:
+        P = sym(solve_discrete_lyapunov(Acl.T, M))
+    except (LinAlgError, ValueError) as exc:
+        raise SolverError(f"the Lyapunov equation could not be solved: {exc}") from None
     quad = Acl.T @ P @ Acl
     residual = _relative(quad - P + M, quad, P, M)
     if not np.isfinite(P).all() or residual > RESIDUAL_LIMIT:
