@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import random
+import re
 import sys
 import tempfile
 import time
@@ -41,6 +42,7 @@ def main() -> int:
         args.first, args.cases = 0, len(swept)
 
     counts: Counter[str] = Counter()
+    failures: Counter[str] = Counter()
     findings: list[tuple[int, fuzzing.Verdict]] = []
     start = time.perf_counter()
     with tempfile.TemporaryDirectory() as workdir:
@@ -51,6 +53,10 @@ def main() -> int:
                         else fuzzing.mutate(random.Random(f"{args.seed}:{i}")))
                 verdict = fuzzing.check(worker, case)
                 counts.update(verdict.outcomes)
+                for run in verdict.runs:  # what the deliberate failures (exit 1) said
+                    if run.exit_code == 1 and run.stderr.strip():
+                        line = run.stderr.strip().splitlines()[-1]
+                        failures[re.sub(r"\d[\d.e+-]*", "#", line)[:90]] += 1
                 if verdict.findings:
                     findings.append((i, verdict))
                     print(f"case {i}: {verdict.describe()}\n", flush=True)
@@ -71,6 +77,9 @@ def main() -> int:
         for label, n in sorted(counts.items()):
             if label.startswith(command):
                 print(f"    {label[len(command) + 1:]:40s} {n:6d}")
+    print("  exit 1 messages (numbers as #):")
+    for line, n in failures.most_common(12):
+        print(f"    {n:5d}  {line}")
     print(f"  cases with findings: {len(findings)}")
     kinds = Counter(f.split(":", 1)[0] + ":" + f.split(":", 1)[1][:60]
                     for _, v in findings for f in v.findings)
