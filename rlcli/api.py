@@ -23,7 +23,12 @@ from .models import FiniteMDP, LQModel, Model
 from .problems import PROBLEMS
 from .result import Result
 from .solvers.base import Anytime, Progress, StopSignal, Task
-from .solvers.checks import ensure_well_posed, initial_values
+from .solvers.checks import (
+    ensure_episodes_start,
+    ensure_stages_fit,
+    ensure_well_posed,
+    initial_values,
+)
 from .solvers.kernels import avoiding_states
 from .solvers.registry import SOLVERS, default_algorithm
 from .spec import RunSpec
@@ -246,7 +251,10 @@ def prepare(loaded: Loaded, *, simulating: bool = False,
     """
     spec = loaded.spec
     try:
-        model = PROBLEMS[spec.problem.kind].build(spec.problem, spec.seed)
+        # Overflow while building (a probability of 1e308 times a reward) is not a message of
+        # its own: the builders' checks report what is wrong with such an entry.
+        with np.errstate(over="ignore", invalid="ignore"):
+            model = PROBLEMS[spec.problem.kind].build(spec.problem, spec.seed)
         if isinstance(model, LQModel):  # no states to name and nothing finite-MDP to check
             if simulating:
                 raise SpecError([Issue(("problem", "kind"), (
@@ -291,7 +299,10 @@ def _checked(loaded: Loaded, model: FiniteMDP) -> Prepared:
     settings = spec.solver
     if hasattr(settings, "initial_values"):
         initial_values(model, settings.initial_values)
+    ensure_stages_fit(model)
     ensure_well_posed(model, policy if entry.needs_policy else None, entry.negative_models)
+    if entry.episodic:
+        ensure_episodes_start(model, spec.problem)
     if (hasattr(settings, "initial_values") and entry.negative_models
             and model.discount == 1.0 and model.horizon is None and avoiding_states(model).any()
             and initial_values(model, settings.initial_values).any()):

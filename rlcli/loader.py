@@ -24,6 +24,11 @@ from .errors import Issue, Path, SpecError, dotted, format_issue
 # An alias re-uses a node; expanding aliases can turn a small file into a huge document
 # ("billion laughs"). Beyond this many values constructed *through aliases* we refuse.
 MAX_ALIAS_EXPANSION = 100_000
+# Collections inside collections: the deepest spec format (time-varying LQR matrices, a tabular
+# `outcomes` list) nests 5 levels, and every level costs a few Python frames in PyYAML's
+# recursive composer, in our builder and in validation; 100 is 20 times what a spec needs and
+# far below Python's recursion limit (1000 frames; the composer alone fails near 450 levels).
+MAX_DEPTH = 100
 # YAML 1.1 (PyYAML) reads `1e-8` as a string; YAML 1.2 and every user read it as a number.
 _FLOAT_12 = re.compile(r"[-+]?(\.[0-9]+|[0-9]+(\.[0-9]*)?)([eE][-+]?[0-9]+)")
 _STR_TAG, _MAP_TAG, _SEQ_TAG = (f"tag:yaml.org,2002:{t}" for t in ("str", "map", "seq"))
@@ -88,7 +93,32 @@ class _Resolve:
 
 
 class _PureLoader(_Resolve, yaml.SafeLoader):
-    pass
+    """PyYAML's pure-Python loader, refusing to compose nodes nested deeper than ``MAX_DEPTH``
+    (its composer is recursive: 5000 nested ``[`` would raise ``RecursionError``)."""
+
+    depth = 0  # collections enclosing the node being composed
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        if self.depth > MAX_DEPTH:
+            raise _TooDeep(self.peek_event().start_mark)
+        self.depth += 1
+        try:
+            return super().compose_node(parent, index)
+        finally:
+            self.depth -= 1
+
+
+class _TooDeep(Exception):
+    """A node nested inside more than ``MAX_DEPTH`` collections, at ``mark``."""
+
+    def __init__(self, mark: Any, path: Path = ()):
+        super().__init__()
+        self.mark, self.path = mark, path
+
+    def error(self, name: str) -> SpecError:
+        msg = f"nesting deeper than {MAX_DEPTH} levels; a spec needs only a few"
+        where = f"{name}:{self.mark.line + 1}:{self.mark.column + 1}"
+        return SpecError([Issue(self.path, msg)], lines=[f"{where}: {msg}"])
 
 
 _CLoader: Any = (
@@ -247,6 +277,8 @@ class _Builder:
             return _value(self.loader, node)
         # A mapping or sequence reached again through an alias: it and everything under it are
         # values constructed through aliases.
+        if len(path) > MAX_DEPTH:  # nodes re-used through aliases can nest deeper than composed
+            raise _TooDeep(node.start_mark, path)
         if id(node) in self.building:
             raise self.source.error(
                 [Issue(path, "a recursive alias (a value that contains itself) is not supported")]
@@ -330,7 +362,10 @@ def parse_yaml(text: str, name: str, *, libyaml: bool | None = None) -> tuple[An
     """Parse one YAML document, returning its data and a ``Source`` that can locate its values."""
     libyaml = USE_LIBYAML if libyaml is None else libyaml
     source = Source(name, text, libyaml=libyaml)
-    loader = _loader(text, libyaml)
+    try:
+        loader = _loader(text, libyaml)
+    except yaml.reader.ReaderError as exc:  # the pure reader checks every character up front
+        raise _yaml_error(exc, name, text) from None
     try:
         with _no_gc():
             node = loader.get_single_node()
@@ -341,6 +376,8 @@ def parse_yaml(text: str, name: str, *, libyaml: bool | None = None) -> tuple[An
             issues, lines = zip(*builder.duplicates, strict=True)
             raise SpecError(list(issues), lines=list(lines))
         return data, source
+    except _TooDeep as exc:
+        raise exc.error(name) from None
     except RecursionError:
         msg = "invalid YAML: nested too deeply"
         raise SpecError([Issue((), msg)], lines=[f"{name}: {msg}"]) from None
@@ -351,12 +388,17 @@ def parse_yaml(text: str, name: str, *, libyaml: bool | None = None) -> tuple[An
                 parse_yaml(text, name, libyaml=False)
             except SpecError as pure:
                 raise pure from None
-        raise _yaml_error(exc, name) from None
+        raise _yaml_error(exc, name, text) from None
     finally:
         loader.dispose()
 
 
-def _yaml_error(exc: yaml.YAMLError, name: str) -> SpecError:
+def _yaml_error(exc: yaml.YAMLError, name: str, text: str) -> SpecError:
+    if isinstance(exc, yaml.reader.ReaderError):  # a character YAML forbids, e.g. U+001A
+        line = text.count("\n", 0, exc.position) + 1
+        col = exc.position - (text.rfind("\n", 0, exc.position) + 1) + 1
+        msg = f"invalid YAML: unacceptable character U+{exc.character:04X} ({exc.reason})"
+        return SpecError([Issue((), msg)], lines=[f"{name}:{line}:{col}: {msg}"])
     if isinstance(exc, yaml.MarkedYAMLError):
         mark = exc.problem_mark or exc.context_mark
         where = f"{name}:{mark.line + 1}:{mark.column + 1}" if mark else name

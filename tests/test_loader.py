@@ -217,8 +217,8 @@ def test_recursion_is_a_message(c: bool) -> None:
     assert lines == [
         "doc.yaml:1:4: a[1]: a recursive alias (a value that contains itself) is not supported"
     ]
-    lines, _ = parse("a: " + "[" * 3000 + "]" * 3000 + "\n", c)
-    assert lines == ["doc.yaml: invalid YAML: nested too deeply"]
+    lines, _ = parse("a: " + "[" * 3000 + "]" * 3000 + "\n", c)  # both composers: located
+    assert lines == ["doc.yaml:1:104: nesting deeper than 100 levels; a spec needs only a few"]
 
 
 def test_aliases_still_work_and_count() -> None:

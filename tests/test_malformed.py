@@ -188,3 +188,61 @@ def test_an_unknown_name_has_no_follow_on_errors(
     for words in FOLLOW_ON[name]:
         assert words not in result.stderr, result.stderr
     assert len(result.stderr.splitlines()) == len(expectations(CORPUS / f"{name}.yaml"))
+
+
+@pytest.mark.parametrize("command", ["validate", "solve"])
+@pytest.mark.parametrize(
+    "problem", ["{kind: forest, horizon: 1000000000000}", "{kind: tictactoe, horizon: 10000000}"]
+)
+def test_finite_horizon_too_long_for_memory_is_a_message(
+    command: str, problem: str, runner: CliRunner, monkeypatch, tmp_path: Path
+) -> None:
+    """Found with the fuzzer's huge numbers: a horizon of 10^12 stages passed validate, then
+    numpy failed allocating V_k per stage (MemoryError, or ValueError for N ≥ 2^63)."""
+    monkeypatch.chdir(tmp_path)
+    Path("long.yaml").write_text(f"problem: {problem}\n")
+    result = runner.invoke(app, [command, "long.yaml"])
+    no_traceback(result)
+    assert result.exit_code == 1, result.output
+    assert "horizon N = " in result.stderr and "memory" in result.stderr, result.stderr
+    assert "error:" not in result.stderr, result.stderr
+
+
+@pytest.mark.parametrize(
+    "solver",
+    [
+        "{algorithm: monte_carlo, episodes: 1, max_steps: 1000000000000}",  # its episode buffers
+        "{algorithm: q_learning, episodes: 1, seeds: 10000}",  # 10^4 Q tables of 10^5 × 4
+    ],
+)
+def test_learner_too_large_for_memory_is_a_message(
+    solver: str, runner: CliRunner, monkeypatch, tmp_path: Path
+) -> None:
+    """Found with the fuzzer's huge numbers: numpy's MemoryError reached the last-resort
+    handler; now the memory check refuses the run before it allocates."""
+    monkeypatch.chdir(tmp_path)
+    Path("big.yaml").write_text("problem: {kind: random, states: 100000, actions: 4, successors: 2}\n"
+                                f"solver: {solver}\n")
+    result = runner.invoke(app, ["solve", "big.yaml"])
+    no_traceback(result)
+    assert result.exit_code == 1, result.output
+    assert "learning with" in result.stderr and "memory" in result.stderr, result.stderr
+    assert "error:" not in result.stderr, result.stderr
+
+
+@pytest.mark.parametrize("command", ["validate", "solve"])
+def test_tabular_numbered_states_too_many_are_refused_before_naming_them(
+    command: str, runner: CliRunner, monkeypatch, tmp_path: Path
+) -> None:
+    """Found by benchmarks/fuzz.py: ``states: 2^63`` made 2^63 state names before the memory
+    check (a hang); now the size is checked first."""
+    monkeypatch.chdir(tmp_path)
+    Path("huge.yaml").write_text(
+        "problem: {kind: tabular, states: 1000000000000, actions: 2, discount: 0.9, "
+        "transitions: {}}\n"
+    )
+    result = runner.invoke(app, [command, "huge.yaml"])
+    no_traceback(result)
+    assert result.exit_code == 1, result.output
+    assert "a tabular MDP with 1000000000000 states" in result.stderr, result.stderr
+    assert "memory" in result.stderr and "error:" not in result.stderr, result.stderr

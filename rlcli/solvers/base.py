@@ -135,6 +135,7 @@ class SolverEntry:
     summary: str
     needs_policy: bool = False
     negative_models: bool = False  # certifies γ = 1 problems where some policy never terminates
+    episodic: bool = False  # learns from episodes sampled from p(x0)
 
 
 FINITE = frozenset({"finite"})

@@ -119,3 +119,37 @@ def initial_values(model: FiniteMDP, given: Any) -> np.ndarray:
     return V
 
 
+# A finite-horizon answer holds V_k, μ_k and the state distribution d_k for every stage, and Q_k
+# while that stays small (finite_horizon.MAX_STORED_Q numbers), as arrays and again as the
+# result's JSON-ready lists and text: about 100 bytes a number (measured on Frozen Lake).
+STAGE_NUMBER_BYTES = 100
+
+
+def ensure_stages_fit(model: FiniteMDP) -> None:
+    """Refuse, before solving, a finite horizon whose per-stage answer cannot fit in memory."""
+    from ..problems import ensure_fits
+    from .finite_horizon import MAX_STORED_Q
+
+    if model.horizon is None:
+        return
+    N, n = model.horizon, model.n_states
+    q = N * n * model.n_actions
+    numbers = 3 * (N + 1) * n + (q if q <= MAX_STORED_Q else 0)
+    ensure_fits(STAGE_NUMBER_BYTES * numbers,
+                f"a finite-horizon problem with {n} state{'s' * (n != 1)} and horizon N = {N}")
+
+
+def ensure_episodes_start(model: FiniteMDP, problem: Any = None) -> None:
+    """A learner's episodes start from p(x0): refuse a start distribution with no mass on a
+    non-terminal state, at ``problem.initial`` (or ``problem.terminal_states``) when the spec
+    section ``problem`` says where it came from."""
+    if (model.initial[~model.terminal] > 0).any():
+        return
+    if getattr(problem, "initial", None) is not None:
+        path: tuple[str, ...] = ("problem", "initial")
+    elif getattr(problem, "terminal_states", None):  # every state terminal, p(x0) uniform
+        path = ("problem", "terminal_states")
+    else:
+        path = ("problem",)
+    raise SpecError([Issue(path, "every initial state is terminal: episodes would have no "
+                                 "steps to learn from")])

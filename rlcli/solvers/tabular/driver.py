@@ -28,10 +28,11 @@ from typing import Any, Literal
 
 import numpy as np
 
-from ...errors import Issue, SpecError
 from ...models import FiniteMDP, cores
+from ...problems import ensure_fits
 from ...sampler import Sampler
 from ..base import FINITE, INFINITE, Solution, SolverEntry, Task, deterministic_part
+from ..checks import ensure_episodes_start
 from ..kernels import stopped_by
 from . import measures
 from .settings import (
@@ -73,6 +74,7 @@ def learner(name: str, config: type[LearnerConfig], rule: Rule, summary: str) ->
         horizons=INFINITE,
         needs_policy=rule.predicts,
         negative_models=not rule.predicts,
+        episodic=True,
         summary=summary,
     )
 
@@ -136,15 +138,17 @@ def learn(model: FiniteMDP, config: LearnerConfig, task: Task, rule: Rule) -> So
     """
     from . import kernels as tk
 
-    if not (model.initial[~model.terminal] > 0).any():
-        raise SpecError([Issue(("problem",), "every initial state is terminal: episodes would "
-                                             "have no steps to learn from")])
+    ensure_episodes_start(model)  # (``rlcli.api.prepare`` has, with the spec's paths)
+    n, m = model.n_states, model.n_actions
+    mc = rule.kernel == "mc"  # Q, N and up to two more tables per seed; MC's episode buffers
+    ensure_fits(config.seeds * 8 * (4 * n * m + 3 * n) + (24 * config.max_steps if mc else 0),
+                f"learning with {config.seeds} seed{'s' * (config.seeds != 1)} on {n} states × "
+                f"{m} actions" + (f", episodes of up to {config.max_steps} steps" if mc else ""))
     probabilities = task.policy if rule.predicts else None
     predicting = probabilities is not None
     reference = measures.exact_reference(model, task.rng, probabilities)
     env = _environment(model)
     by_steps, total = config.budget()
-    n, m = model.n_states, model.n_actions
     explore_kind, explore, ucb_c = _exploration(config, predicting)
     alpha = _encode(config.alpha)
     policy_cdf = np.ones((1, 1)) if probabilities is None else np.cumsum(probabilities, axis=1)

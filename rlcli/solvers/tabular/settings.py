@@ -34,10 +34,14 @@ from pydantic import Field, field_validator, model_validator
 
 from ...defaults import EPISODES, MAX_STEPS
 from ...schedules import ConstantSchedule, LinearSchedule, RateSchedule, Schedule, check_range
-from ...spec import Count, Real, Strict
+from ...spec import Real, Strict
 from ..base import Anytime
 
 MAX_SEEDS = 10_000
+# Budgets are int64 counters in the compiled loops (2^63 and up cannot even be passed to them);
+# 10^15 steps is years of learning.
+MAX_COUNT = 10**15
+Budget = Annotated[int, Field(ge=1, le=MAX_COUNT, strict=True)]
 # The budget-only defaults (see the module docstring): ε and α fall linearly over the whole budget.
 DEFAULT_EPSILON = {"kind": "linear", "start": 0.2, "end": 0.02}
 DEFAULT_ALPHA = {"kind": "linear", "start": 0.2, "end": 0.01}
@@ -88,11 +92,11 @@ Exploration = Annotated[EpsilonGreedy | Softmax | UpperConfidenceBound, Field(di
 class LearnerConfig(Anytime):
     """Settings every model-free learner shares: the budget, seeds and the step size α."""
 
-    episodes: Count | None = Field(
+    episodes: Budget | None = Field(
         None, description=f"Budget: episodes per seed (default {EPISODES} unless `steps`).")
-    steps: Count | None = Field(
+    steps: Budget | None = Field(
         None, description="Budget: environment steps per seed, instead of `episodes`.")
-    max_steps: Count = Field(
+    max_steps: Budget = Field(
         MAX_STEPS,
         description="Time limit of an episode: a truncation (bootstrapped), not a termination.")
     seeds: Annotated[int, Field(ge=1, le=MAX_SEEDS, strict=True)] = Field(
