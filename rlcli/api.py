@@ -7,6 +7,7 @@
 
 from __future__ import annotations
 
+import json
 import time
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -38,6 +39,7 @@ if TYPE_CHECKING:
     from pydantic import BaseModel
 
     from .simulate import Simulation
+    from .solvers.base import Solution
 
 
 @dataclass(frozen=True)
@@ -393,22 +395,27 @@ def solve(
     return Result(loaded.spec, prepared.model, solution, time.perf_counter() - start)
 
 
-def ensure_finite(solution: Any) -> None:
-    """A numerical breakdown (overflow to ±inf or NaN) is a failure (exit 1), not an answer."""
+def ensure_finite(solution: Solution) -> None:
+    """A numerical breakdown (overflow to ±inf or NaN) is a failure (exit 1), not an answer.
 
-    def finite(x: Any) -> bool:
-        if isinstance(x, dict):
-            return all(finite(v) for v in x.values())
-        if isinstance(x, list | tuple):
-            return all(finite(v) for v in x)
-        if isinstance(x, np.ndarray | float):
-            return bool(np.isfinite(np.asarray(x, float)).all())
-        return True
+    The extras are JSON-ready (lists, dicts, numbers; arrays allowed): the C JSON encoder checks
+    them in one pass, where a Python walk over a learning curve of 10^5 rows took a second.
+    """
 
-    if not (finite(solution.values) and finite(solution.extras)):
+    def arrays(x: Any) -> Any:
+        if isinstance(x, np.ndarray | np.generic):
+            return x.tolist()
+        raise TypeError(type(x).__name__)
+
+    try:
+        finite = bool(np.isfinite(np.asarray(solution.values, float)).all())
+        if finite:
+            json.dumps(solution.extras, allow_nan=False, default=arrays)
+    except ValueError:  # the encoder refuses NaN and ±inf
+        finite = False
+    if not finite:
         raise SolverError("numerical breakdown: the solution overflowed to non-finite numbers; "
                           "rescale the problem (rewards, costs, matrices, initial state)")
-
 
 def simulate(
     spec: str | Path | dict[str, Any] | Loaded,
