@@ -1,5 +1,5 @@
-"""Problem kinds: one module per ``problem.kind``, each with its spec section, ``build(spec) -> model``
-and a ``KIND`` entry in ``PROBLEMS``.
+"""Problem kinds: one module per ``problem.kind``, each with its spec section, a builder
+``build(spec, seed) -> model`` and a ``KIND`` entry in ``PROBLEMS``.
 
 This is the only place that turns the names a user wrote into indices. Builders report every
 semantic problem they find as ``Issue``s at paths into the spec, raised together.

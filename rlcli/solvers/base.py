@@ -118,7 +118,8 @@ class Task:
 
 
 class Solver(Protocol):
-    """``solve(model, config, task) -> Solution``: a pure function of its inputs."""
+    """``solve(model, config, task) -> Solution``: a function of its inputs (its randomness is
+    ``task.rng``; it reads the clock and the stop signal only to stop early)."""
 
     def __call__(self, model: Any, config: Any, task: Task, /) -> Solution: ...
 

@@ -1,5 +1,8 @@
-"""Numeric kernels shared by the exact solvers: Bellman backups, greedy policies, policy
-evaluation and the error certificates. Pure functions of a ``FiniteMDP`` and arrays.
+"""Numeric kernels shared by the exact solvers: Bellman backups, greedy policies, linear policy
+evaluation, graph searches on the transition structure, the error certificates, and the loop
+and ending every iterative exact solver shares (``certified_sweeps``, ``FloorWatch``,
+``finish``: anytime stops, rounding floors and the words for them). Functions of a
+``FiniteMDP`` and arrays; the only state is a ``FloorWatch``'s record of the best bound.
 
 Certificates. For γ < 1 the Bellman operator B is a γ-contraction with B(V + c) = BV + γc, so
 after a backup with Δ = BV − V, MacQueen's bounds hold componentwise (Puterman 1994,

@@ -15,7 +15,7 @@ see the same stream and leave the generator in the same state). Each seed has it
 generator, spawned from the run's generator (``rlcli.solvers.tabular.driver``).
 
 Layout. Q tables here are (|X|, |U|) — one contiguous row per state, which the per-step argmax
-scans — and the driver transposes them to the kernels' action-major (|U|, |X|) at the end.
+scans — and the driver transposes them to the exact solvers' action-major (|U|, |X|) at the end.
 Transitions come from ``rlcli.sampler.Sampler``'s cumulative outcome table: row
 ``u*|X| + x`` holds keys ``row + F(outcome)``, so the first key above ``row + U[0, 1)`` is the
 sampled outcome, exactly as ``Sampler.step`` draws it.
