@@ -27,7 +27,7 @@ from typing import Annotated, Any
 import numpy as np
 from pydantic import Field, PrivateAttr
 
-from .errors import did_you_mean
+from .errors import IssueList, did_you_mean
 from .spec import Strict
 
 SUFFIXES = (".npy", ".npz", ".csv")
@@ -83,7 +83,7 @@ class Reader:
         ref: ArrayFile,
         states: Sequence[str],
         actions: Sequence[str],
-        issues: Any,
+        issues: IssueList,
         path: tuple[Any, ...],
     ):
         self.ref, self.states, self.actions = ref, states, actions
@@ -183,7 +183,7 @@ def transitions(
     ref: ArrayFile,
     states: Sequence[str],
     actions: Sequence[str],
-    issues: Any,
+    issues: IssueList,
     path: tuple[Any, ...],
 ) -> tuple[np.ndarray, set[int]] | None:
     """P as (|U|, |X|, |X|) and the actions the file gives, or None after an issue."""
@@ -225,7 +225,7 @@ def rewards(
     ref: ArrayFile,
     states: Sequence[str],
     actions: Sequence[str],
-    issues: Any,
+    issues: IssueList,
     path: tuple[Any, ...],
 ) -> np.ndarray | None:
     """r(x, u) as (|X|, |U|) or r(x, u, x') as (|U|, |X|, |X|), or None after an issue."""

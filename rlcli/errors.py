@@ -18,6 +18,21 @@ class Issue:
     key: bool = False  # about the mapping key at ``path`` itself (locate the key, not its value)
 
 
+class IssueList(list[Issue]):
+    """Collects issues under a base path; ``raise_if_any`` raises them all at once."""
+
+    def __init__(self, base: tuple[str | int, ...] = ("problem",)):
+        super().__init__()
+        self.base = base
+
+    def add(self, path: tuple[Any, ...], message: str, *, key: bool = False) -> None:
+        self.append(Issue((*self.base, *path), message, key))
+
+    def raise_if_any(self) -> None:
+        if self:
+            raise SpecError(list(self))
+
+
 class RlcliError(Exception):
     """Base of every error rlcli reports to the user; ``exit_code`` follows the contract."""
 

@@ -12,25 +12,10 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
-from ..errors import Issue, ModelError, SpecError
+from ..errors import ModelError
 from ..lazy import LazyRegistry
 from ..models import Model
 from ..spec import Strict
-
-
-class IssueList(list[Issue]):
-    """Collects issues under a base path; ``raise_if_any`` raises them all at once."""
-
-    def __init__(self, base: tuple[str | int, ...] = ("problem",)):
-        super().__init__()
-        self.base = base
-
-    def add(self, path: tuple[Any, ...], message: str, *, key: bool = False) -> None:
-        self.append(Issue((*self.base, *path), message, key))
-
-    def raise_if_any(self) -> None:
-        if self:
-            raise SpecError(list(self))
 
 
 def available_memory() -> int:

@@ -15,9 +15,10 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import Field, model_validator
 
+from ..errors import IssueList
 from ..models import CSR, FiniteMDP, Outcomes
 from ..spec import Discount, FiniteProblem, Real, Strict
-from . import IssueList, ProblemKind
+from . import ProblemKind
 
 
 class GridRewards(Strict):

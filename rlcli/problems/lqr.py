@@ -21,10 +21,10 @@ import numpy as np
 from pydantic import Field
 
 from .. import linear_systems as lq
-from ..errors import Issue, SpecError
+from ..errors import Issue, IssueList, SpecError
 from ..models import LQModel
 from ..spec import Discount, Horizon, LinearPolicy, Matrix, MatrixData, Strict, Vector
-from . import IssueList, ProblemKind, ensure_fits
+from . import ProblemKind, ensure_fits
 
 
 class LqrProblem(Strict):

@@ -8,10 +8,9 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import Issue, SpecError, did_you_mean
+from ..errors import Issue, IssueList, SpecError, did_you_mean
 from ..models import FiniteMDP, NumberedNames
 from ..spec import DeterministicPolicy, ResultPolicy, StochasticPolicy
-from . import IssueList
 
 SUM_TOLERANCE = 1e-9
 

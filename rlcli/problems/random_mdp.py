@@ -11,9 +11,10 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import Field
 
+from ..errors import IssueList
 from ..models import CSR, FiniteMDP, NumberedNames, estimate_bytes
 from ..spec import Discount, FiniteProblem
-from . import IssueList, ProblemKind, ensure_fits
+from . import ProblemKind, ensure_fits
 
 
 class RandomProblem(FiniteProblem):

@@ -18,10 +18,10 @@ from pydantic import Discriminator, Field, Tag, model_validator
 
 from .. import arrays
 from ..arrays import ArrayFile, inline_or_file
-from ..errors import did_you_mean
+from ..errors import IssueList, did_you_mean
 from ..models import CSR, FiniteMDP, Outcomes
 from ..spec import Discount, FiniteProblem, Name, Real, Strict
-from . import IssueList, ProblemKind, ensure_fits
+from . import ProblemKind, ensure_fits
 
 # Keys whose numbers may live in a file beside the spec: {file: NAME} (rlcli.arrays).
 InlineMatrices = dict[Name, list[list[Real]]]

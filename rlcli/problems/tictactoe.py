@@ -31,9 +31,10 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import Field
 
+from ..errors import IssueList
 from ..models import CSR, FiniteMDP
 from ..spec import Discount, FiniteProblem, Real, Strict
-from . import IssueList, ProblemKind
+from . import ProblemKind
 
 
 class TictactoeRewards(Strict):
