@@ -23,7 +23,7 @@ from .loader import Source, apply_overrides, load_spec_file
 from .models import FiniteMDP, LQModel, Model
 from .problems import PROBLEMS
 from .result import Result
-from .solvers.base import Anytime, Progress, StopSignal, Task
+from .solvers.base import Anytime, ExactConfig, Progress, StopSignal, Task
 from .solvers.checks import (
     ensure_episodes_start,
     ensure_stages_fit,
@@ -299,15 +299,13 @@ def _checked(loaded: Loaded, model: FiniteMDP) -> Prepared:
     policy = _spec_policy(loaded, model)
     entry = SOLVERS[spec.solver.algorithm]
     settings = spec.solver
-    if hasattr(settings, "initial_values"):
-        initial_values(model, settings.initial_values)
+    V0 = initial_values(model, settings.initial_values) if isinstance(settings, ExactConfig) else None
     ensure_stages_fit(model)
     ensure_well_posed(model, policy if entry.needs_policy else None, entry.negative_models)
     if entry.episodic:
         ensure_episodes_start(model, spec.problem)
-    if (hasattr(settings, "initial_values") and entry.negative_models
-            and model.discount == 1.0 and model.horizon is None and avoiding_states(model).any()
-            and initial_values(model, settings.initial_values).any()):
+    if (V0 is not None and V0.any() and entry.negative_models and model.discount == 1.0
+            and model.horizon is None and avoiding_states(model).any()):
         raise SpecError([Issue(("solver", "initial_values"),
             "with discount 1 on this problem value iteration starts from V = 0 (its "
             "certificate needs that upper bound); remove initial_values")])

@@ -141,8 +141,6 @@ class Result:
         }
         out.update(s.extras)
         out.update(converged=s.converged, message=s.message)
-        if s.interrupted:
-            out["interrupted"] = True
         out["wall_time_s"] = round(self.wall_time_s, 6)
         return out
 
