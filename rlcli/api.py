@@ -257,6 +257,9 @@ def prepare(loaded: Loaded, *, simulating: bool = False,
         # its own: the builders' checks report what is wrong with such an entry.
         with np.errstate(over="ignore", invalid="ignore"):
             model = PROBLEMS[spec.problem.kind].build(spec.problem, spec.seed)
+        entry = SOLVERS.get(spec.solver.algorithm)
+        if not simulating and entry is not None and entry.check is not None:
+            entry.check(model, spec.solver, loaded.directory)
         if isinstance(model, LQModel):  # no states to name and nothing finite-MDP to check
             if simulating:
                 raise SpecError([Issue(("problem", "kind"), (

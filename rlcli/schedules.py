@@ -75,6 +75,18 @@ RateSchedule = Annotated[
 ]
 
 
+def value(schedule: Any, k: float, total: float) -> float:
+    """The value of a schedule after ``k`` of ``total`` budget units (the compiled loops of the
+    tabular learners evaluate the same formulas). A visits schedule has no value of its own."""
+    if schedule.kind == "linear":
+        span = schedule.fraction * total
+        done = 1.0 if span <= 0.0 else min(1.0, k / span)
+        return float(schedule.start + (schedule.end - schedule.start) * done)
+    if schedule.kind == "exponential":
+        return float(schedule.end + (schedule.start - schedule.end) * schedule.decay**k)
+    return float(schedule.value)
+
+
 def check_range(schedule: Any, low: float, high: float, *, open_low: bool, what: str) -> Any:
     """Every value a schedule takes lies between its start and end: check those."""
     values = {"constant": ("value",), "linear": ("start", "end"), "exponential": ("start", "end")}

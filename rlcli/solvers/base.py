@@ -14,8 +14,9 @@ from dataclasses import dataclass, field
 from typing import Annotated, Any, Protocol
 
 import numpy as np
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, Field, model_validator
 
+from ..defaults import EPISODES, MAX_STEPS
 from ..spec import Real, Strict
 
 Progress = Callable[[int, float], None] | None
@@ -137,6 +138,9 @@ class SolverEntry:
     needs_policy: bool = False
     negative_models: bool = False  # certifies γ = 1 problems where some policy never terminates
     episodic: bool = False  # learns from episodes sampled from p(x0)
+    # check(model, config, spec_directory): what the settings need of the model, raised as a
+    # SpecError with paths into the spec; ``rlcli.api.prepare`` calls it, so validate finds it.
+    check: Callable[[Any, Any, Any], None] | None = None
 
 
 FINITE = frozenset({"finite"})
@@ -164,3 +168,37 @@ class ExactConfig(Anytime):
     initial_values: InitialValues = Field(
         0.0, description="V at the start: one number, a list per state, or state -> value."
     )
+
+
+MAX_SEEDS = 10_000
+# Budgets are int64 counters in the compiled loops (2^63 and up cannot even be passed to them);
+# 10^15 steps is years of learning.
+MAX_COUNT = 10**15
+Budget = Annotated[int, Field(ge=1, le=MAX_COUNT, strict=True)]
+
+
+class EpisodicConfig(Anytime):
+    """Settings of every learner from sampled episodes: the budget, the time limit of an
+    episode, and the seeds."""
+
+    episodes: Budget | None = Field(
+        None, description=f"Budget: episodes per seed (default {EPISODES} unless `steps`).")
+    steps: Budget | None = Field(
+        None, description="Budget: environment steps per seed, instead of `episodes`.")
+    max_steps: Budget = Field(
+        MAX_STEPS,
+        description="Time limit of an episode: a truncation (bootstrapped), not a termination.")
+    seeds: Annotated[int, Field(ge=1, le=MAX_SEEDS, strict=True)] = Field(
+        1, description="Independent learners run together; the result reports their spread.")
+
+    @model_validator(mode="after")
+    def _one_budget(self) -> EpisodicConfig:
+        if self.episodes is not None and self.steps is not None:
+            raise ValueError("give the budget as 'episodes' or as 'steps', not both")
+        return self
+
+    def budget(self) -> tuple[bool, int]:
+        """(whether the budget counts steps, its size)."""
+        if self.steps is not None:
+            return True, self.steps
+        return False, self.episodes if self.episodes is not None else EPISODES

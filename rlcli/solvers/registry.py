@@ -26,6 +26,7 @@ SOLVERS: LazyRegistry[SolverEntry] = LazyRegistry(
         "expected_sarsa": ("tabular.expected_sarsa", "ENTRY"),
         "sarsa_lambda": ("tabular.sarsa_lambda", "ENTRY"),
         "q_lambda": ("tabular.q_lambda", "ENTRY"),
+        "reinforce": ("gradient.reinforce", "ENTRY"),
     },
 )
 

@@ -275,17 +275,6 @@ def _estimate(s: _Seed, predicting: bool) -> np.ndarray:
     return table.T.copy()
 
 
-def _identity(i: int, s: _Seed) -> dict[str, Any]:
-    """Which learner a ``runs`` entry is: its ``index`` i among the K, and the SeedSequence of
-    its generator (``numpy.random.default_rng(numpy.random.SeedSequence(entropy,
-    spawn_key=spawn_key))`` recreates it: the spec's seed, spawned as child i)."""
-    seq = s.rng.bit_generator.seed_seq
-    entropy = getattr(seq, "entropy", None)
-    return {"index": i,
-            "seed_sequence": {"entropy": entropy if isinstance(entropy, int) else None,
-                              "spawn_key": [int(k) for k in getattr(seq, "spawn_key", ())]}}
-
-
 def _return_range(seeds: list[_Seed]) -> list[float]:
     """[lowest, highest] return (sum of rewards) of any episode of any seed."""
     chunks = [r for s in seeds for r in s.returns if len(r)]
@@ -319,7 +308,7 @@ def _prediction(model: FiniteMDP, seeds: list[_Seed], ref: measures.Reference,
                 common: dict[str, Any]) -> Solution:
     """Monte Carlo prediction: V (and Q) of the given policy against the exact V^π."""
     live = ~model.terminal
-    runs = [{**_identity(i, s), "episodes": int(s.counters[0]), "steps": int(s.counters[1]),
+    runs = [{**measures.identity(i, s.rng), "episodes": int(s.counters[0]), "steps": int(s.counters[1]),
              "value_error": measures.error(_estimate(s, True), ref, True)}
             for i, s in enumerate(seeds)]
     V = _estimate(seeds[0], True)
@@ -355,7 +344,7 @@ def _control(model: FiniteMDP, seeds: list[_Seed], ref: measures.Reference,
         Q_s = np.where(~model.available, -np.inf, _estimate(s, False))
         got = measures.control_measures(model, Q_s, ref)
         scored.append((Q_s, got))
-        runs.append({**_identity(i, s), "episodes": int(s.counters[0]),
+        runs.append({**measures.identity(i, s.rng), "episodes": int(s.counters[0]),
                      "steps": int(s.counters[1]), "policy_value": got["policy_value"], "q_error": got["q_error"],
                      "optimal_fraction": got["optimal_fraction"]})
     Q, best = scored[0]

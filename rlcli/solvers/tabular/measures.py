@@ -82,6 +82,17 @@ def one_hot(mu: np.ndarray, m: int) -> np.ndarray:
     return pi
 
 
+def identity(i: int, rng: np.random.Generator) -> dict[str, Any]:
+    """Which learner a ``runs`` entry is: its ``index`` i among the K, and the SeedSequence of
+    its generator (``numpy.random.default_rng(numpy.random.SeedSequence(entropy,
+    spawn_key=spawn_key))`` recreates it: the spec's seed, spawned as child i)."""
+    seq = rng.bit_generator.seed_seq
+    entropy = getattr(seq, "entropy", None)
+    return {"index": i,
+            "seed_sequence": {"entropy": entropy if isinstance(entropy, int) else None,
+                              "spawn_key": [int(k) for k in getattr(seq, "spawn_key", ())]}}
+
+
 def spread(values: list[float | None]) -> dict[str, Any]:
     """Mean, standard deviation (over the seeds, not of the mean), min and max of the values
     that exist; ``undefined`` counts the seeds without one (a greedy policy that never ends)."""

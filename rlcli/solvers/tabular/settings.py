@@ -30,18 +30,12 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import Field, field_validator
 
-from ...defaults import EPISODES, MAX_STEPS
 from ...schedules import ConstantSchedule, LinearSchedule, RateSchedule, Schedule, check_range
 from ...spec import Real, Strict
-from ..base import Anytime
+from ..base import EpisodicConfig
 
-MAX_SEEDS = 10_000
-# Budgets are int64 counters in the compiled loops (2^63 and up cannot even be passed to them);
-# 10^15 steps is years of learning.
-MAX_COUNT = 10**15
-Budget = Annotated[int, Field(ge=1, le=MAX_COUNT, strict=True)]
 # The budget-only defaults (see the module docstring): ε and α fall linearly over the whole budget.
 DEFAULT_EPSILON = {"kind": "linear", "start": 0.2, "end": 0.02}
 DEFAULT_ALPHA = {"kind": "linear", "start": 0.2, "end": 0.01}
@@ -89,18 +83,9 @@ class UpperConfidenceBound(Strict):
 Exploration = Annotated[EpsilonGreedy | Softmax | UpperConfidenceBound, Field(discriminator="kind")]
 
 
-class LearnerConfig(Anytime):
-    """Settings every model-free learner shares: the budget, seeds and the step size α."""
+class LearnerConfig(EpisodicConfig):
+    """Settings every tabular learner shares: the budget, seeds and the step size α."""
 
-    episodes: Budget | None = Field(
-        None, description=f"Budget: episodes per seed (default {EPISODES} unless `steps`).")
-    steps: Budget | None = Field(
-        None, description="Budget: environment steps per seed, instead of `episodes`.")
-    max_steps: Budget = Field(
-        MAX_STEPS,
-        description="Time limit of an episode: a truncation (bootstrapped), not a termination.")
-    seeds: Annotated[int, Field(ge=1, le=MAX_SEEDS, strict=True)] = Field(
-        1, description="Independent learners run together; the result reports their spread.")
     alpha: RateSchedule = Field(
         LinearSchedule.model_validate(DEFAULT_ALPHA),
         description="Step size α ∈ (0, 1]: a number, a schedule, or {kind: visits} for "
@@ -113,18 +98,6 @@ class LearnerConfig(Anytime):
     @classmethod
     def _alpha_range(cls, v: Any) -> Any:
         return check_range(v, 0.0, 1.0, open_low=True, what="alpha")
-
-    @model_validator(mode="after")
-    def _one_budget(self) -> LearnerConfig:
-        if self.episodes is not None and self.steps is not None:
-            raise ValueError("give the budget as 'episodes' or as 'steps', not both")
-        return self
-
-    def budget(self) -> tuple[bool, int]:
-        """(whether the budget counts steps, its size)."""
-        if self.steps is not None:
-            return True, self.steps
-        return False, self.episodes if self.episodes is not None else EPISODES
 
 
 class ReturnsConfig(LearnerConfig):

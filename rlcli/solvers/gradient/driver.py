@@ -1,0 +1,468 @@
+"""The driver every policy-gradient solver runs on (README, "Policy gradients"; reference chapter
+§3.4.5–3.4.10): the actor, the seeds and their budgets, the batches of parallel episodes, the
+exact diagnostics per update, anytime stops, and the scoring of the result.
+
+An algorithm module declares an ``Algorithm``: how its episodes are sampled (``act``: the
+current policy, a behaviour policy or the deterministic policy plus noise) and what it does
+with a batch (``improve``: estimate a gradient, step the actor, fit its critic). It returns its
+gradient estimate ĝ, which the driver scores against the exact ∇J(θ) (``exact``):
+``gradient_cosine`` = cos(ĝ, ∇J) in every trace row. Nothing here knows a particular algorithm.
+
+Seeds. ``seeds: K`` runs K independent learners, update by update in turn (so a time limit or an
+interrupt stops them all at the same update); their generators are ``rng.spawn(K)`` of the run's
+generator, so seed i is the same learner for every K ≥ i + 1. The top-level fields are seed 0's;
+``seeds`` holds the spread of the measures over all K.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ...envs import Env, environment
+from ...errors import Issue, SolverError, SpecError
+from ...linear_systems import eigen_pairs, spectral_radius
+from ...models import FiniteMDP, LQModel, Model
+from ...schedules import value as schedule_value
+from .. import lq_kernels as lq
+from ..base import INFINITE, Solution, SolverEntry, Task
+from ..checks import ensure_episodes_start
+from ..evaluation import policy_values, start_value
+from ..kernels import Bellman, greedy, stopped_by
+from ..tabular import measures
+from . import exact as exact_
+from .critics import Critic, QuadraticCritic, TableCritic
+from .optimizers import Ascent
+from .policies import LinearGaussian, Policy, Softmax
+from .rollouts import Act, Batch, collect
+from .settings import Adam, GaussianActor, GradientConfig, LinearActor, SoftmaxActor
+
+# Above this many updates the trace keeps every k-th row (k chosen to keep about this many).
+TRACE_ROWS = 2000
+
+
+@dataclass
+class Agent:
+    """One learner's state, carried from one batch to the next."""
+
+    rng: np.random.Generator
+    theta: np.ndarray
+    actor: Ascent
+    critic: Critic | None = None
+    critic_optimizer: Ascent | None = None
+    baseline: float = 0.0  # the running mean of returns (``baseline: mean``)
+    baseline_count: int = 0
+    episodes: int = 0
+    steps: int = 0
+    updates: int = 0
+    returns: list[float] = field(default_factory=list)  # mean return of each batch
+    objectives: list[float | None] = field(default_factory=list)  # exact J before each update
+    episode_counts: list[int] = field(default_factory=list)  # episodes after each update
+
+
+@dataclass(frozen=True, eq=False)
+class Context:
+    """What an algorithm sees of the problem: the model as an environment, the actor, the
+    discount, the settings, and the exact objective."""
+
+    model: Model
+    env: Env
+    policy: Policy
+    gamma: float
+    config: GradientConfig
+    exact: Callable[[np.ndarray], exact_.Exact]
+    total: int  # the budget, in episodes or steps
+    by_steps: bool
+
+    def learning_rate(self, agent: Agent) -> float:
+        done = agent.steps if self.by_steps else agent.episodes
+        return schedule_value(self.config.learning_rate, done, self.total)
+
+    def step_actor(self, agent: Agent, g: np.ndarray) -> None:
+        """θ ← θ + α·g (or Adam's step), after clipping g by norm."""
+        agent.theta = agent.actor.step(agent.theta, g, self.learning_rate(agent))
+
+    def on_policy(self, agent: Agent) -> Act:
+        """Sampling from the current π_θ, with ln π_θ(u | x) for each input."""
+        dist = self.policy.dist(agent.theta)
+
+        def act(x: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+            u = self.policy.sample(dist, x, rng)
+            return u, self.policy.log_prob(dist, x, u)
+
+        return act
+
+    def new_critic(self) -> Critic:
+        if isinstance(self.model, FiniteMDP):
+            return TableCritic(np.zeros(self.model.n_states))
+        assert isinstance(self.model, LQModel)
+        return QuadraticCritic.zeros(self.model.n_states)
+
+
+@dataclass(frozen=True)
+class Improvement:
+    """What an update did: its gradient estimate of ∇J (before clipping) and its diagnostics."""
+
+    gradient: np.ndarray
+    diagnostics: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Algorithm:
+    """A policy-gradient algorithm: ``act`` makes the sampling policy of an update,
+    ``improve`` learns from the batch; ``setup`` prepares an agent (its critic)."""
+
+    act: Callable[[Context, Agent], Act]
+    improve: Callable[[Context, Agent, Batch], Improvement]
+    setup: Callable[[Context, Agent], None] | None = None
+
+
+def gradient_learner(name: str, config: type[GradientConfig], algorithm: Algorithm,
+                     summary: str, families: frozenset[str],
+                     check: Callable[[Model, Any, Any], None] | None = None) -> SolverEntry:
+    """The registry entry of a policy-gradient solver (infinite-horizon problems)."""
+
+    def solve(model: Model, settings: GradientConfig, task: Task) -> Solution:
+        return learn(model, settings, task, algorithm)
+
+    def checks(model: Model, settings: Any, directory: Any) -> None:
+        actor_fits(model, settings)
+        if check is not None:
+            check(model, settings, directory)
+
+    return SolverEntry(name=name, config=config, solve=solve, families=families,
+                       horizons=INFINITE, episodic=True, summary=summary, check=checks)
+
+
+# --- the actor ---------------------------------------------------------------------------------
+
+ACTORS = {"finite": ("softmax",), "lq": ("gaussian", "linear")}
+
+
+def default_actor(model: Model, config: GradientConfig) -> Any:
+    if config.actor is not None:
+        return config.actor
+    if isinstance(model, FiniteMDP):
+        return SoftmaxActor(kind="softmax")
+    if config.algorithm == "dpg":  # type: ignore[attr-defined]
+        return LinearActor(kind="linear")
+    return GaussianActor(kind="gaussian")
+
+
+def actor_fits(model: Model, config: GradientConfig) -> None:
+    """The actor's kind follows the model, and its gains and σ have the model's shapes."""
+    actor = default_actor(model, config)
+    fits = ACTORS[model.family]
+    if actor.kind not in fits:
+        what = "a finite MDP" if model.family == "finite" else "an lqr problem"
+        raise SpecError([Issue(("solver", "actor", "kind"),
+                               f"a {actor.kind} actor does not fit {what}; use "
+                               f"{' or '.join(fits)}")])
+    if isinstance(model, LQModel):
+        _gain(model, actor)
+        _std(model, actor)
+
+
+def _gain(model: LQModel, actor: GaussianActor | LinearActor) -> np.ndarray:
+    m, n = model.n_inputs, model.n_states
+    if actor.initial_gain is None:
+        return np.zeros((m, n))
+    K = np.asarray(actor.initial_gain, float) if _numeric(actor.initial_gain) else None
+    if K is None or K.shape != (m, n) or not np.isfinite(K).all():
+        raise SpecError([Issue(("solver", "actor", "initial_gain"),
+                               f"expected an {m}×{n} matrix of numbers (one row per input, one "
+                               "column per state)")])
+    return K
+
+
+def _std(model: LQModel, actor: GaussianActor | LinearActor) -> np.ndarray:
+    key = "std" if isinstance(actor, GaussianActor) else "exploration_std"
+    value = getattr(actor, key)
+    m = model.n_inputs
+    sigma = np.full(m, float(value)) if not isinstance(value, list) else (
+        np.asarray(value, float) if _numeric(value) else np.zeros(0))
+    if sigma.shape != (m,) or not (np.isfinite(sigma).all() and (sigma > 0).all()):
+        raise SpecError([Issue(("solver", "actor", key),
+                               f"expected a number > 0 or a list of {m} numbers > 0 (one per "
+                               "input)")])
+    return sigma
+
+
+def _numeric(value: Any) -> bool:
+    try:
+        a = np.asarray(value, float)
+    except (TypeError, ValueError):
+        return False
+    return a.dtype.kind == "f"
+
+
+def _policy(model: Model, config: GradientConfig) -> tuple[Policy, np.ndarray, Callable[..., Any]]:
+    """(π_θ, θ at the start, θ -> Exact) for the model and the actor."""
+    actor = default_actor(model, config)
+    if isinstance(model, FiniteMDP):
+        assert isinstance(actor, SoftmaxActor)
+        soft = Softmax(model.available.T.copy(), actor.temperature)
+        return soft, np.zeros(soft.size), lambda th: exact_.softmax_objective(model, soft, th)
+    assert isinstance(model, LQModel) and isinstance(actor, GaussianActor | LinearActor)
+    K0, sigma = _gain(model, actor), _std(model, actor)
+    learn_std = isinstance(actor, GaussianActor) and actor.learn_std
+    gauss = LinearGaussian(model.n_states, model.n_inputs, sigma, learn_std)
+    steps = config.max_steps
+    if isinstance(actor, LinearActor):  # DPG's objective is the deterministic policy's
+        deterministic = LinearGaussian(model.n_states, model.n_inputs, np.zeros(model.n_inputs),
+                                       False)
+        return gauss, gauss.initial(K0), \
+            lambda th: exact_.gaussian_objective(model, deterministic, th, steps)
+    return gauss, gauss.initial(K0), lambda th: exact_.gaussian_objective(model, gauss, th, steps)
+
+
+def _optimizer(config: GradientConfig) -> Ascent:
+    o = config.optimizer
+    if isinstance(o, Adam):
+        return Ascent("adam", o.beta1, o.beta2, o.epsilon, config.max_grad_norm)
+    return Ascent("sgd", max_norm=config.max_grad_norm)
+
+
+# --- the loop ----------------------------------------------------------------------------------
+
+
+def learn(model: Model, config: GradientConfig, task: Task, algorithm: Algorithm) -> Solution:
+    """Run ``config.seeds`` learners for the budget, update by update, and score the result."""
+    if isinstance(model, FiniteMDP):
+        ensure_episodes_start(model)
+    actor_fits(model, config)
+    policy, theta0, exact = _policy(model, config)
+    by_steps, total = config.budget()
+    ctx = Context(model, environment(model), policy, model.discount, config, exact, total,
+                  by_steps)
+    agents = [Agent(g, theta0.copy(), _optimizer(config)) for g in task.rng.spawn(config.seeds)]
+    for agent in agents:
+        if algorithm.setup is not None:
+            algorithm.setup(ctx, agent)
+    trace: list[dict[str, Any]] = []
+    expected = -(-total // config.batch) if not by_steps else None
+    every = 1 if expected is None else max(1, -(-expected // TRACE_ROWS))
+    stopped: str | None = None
+    while True:
+        running = [a for a in agents if (a.steps if by_steps else a.episodes) < total]
+        if not running:
+            break
+        why = task.stop.reason()
+        if why is not None:
+            stopped = why
+            break
+        for agent in running:
+            row = _update(ctx, agent, algorithm)
+            if agent is agents[0] and (agent.updates % every == 0 or agent.updates == 1):
+                trace.append(row)
+                if task.progress:
+                    task.progress(agent.updates, row["gradient_cosine"] or 0.0)
+    return _solution(ctx, agents, trace, stopped, task)
+
+
+def _update(ctx: Context, agent: Agent, algorithm: Algorithm) -> dict[str, Any]:
+    """One batch and one update of one agent; its trace row."""
+    config = ctx.config
+    count = config.batch
+    if not ctx.by_steps:
+        count = min(count, ctx.total - agent.episodes)
+    before = ctx.exact(agent.theta)
+    batch = collect(ctx.env, algorithm.act(ctx, agent), count, config.max_steps, agent.rng)
+    _ensure_bounded(ctx, agent, batch)
+    discounted, _ = batch.episode_returns(ctx.gamma)
+    improvement = algorithm.improve(ctx, agent, batch)
+    if not np.isfinite(agent.theta).all():
+        raise SolverError("numerical breakdown: the policy's parameters overflowed; lower the "
+                          "learning_rate or set max_grad_norm")
+    agent.episodes += batch.episodes
+    agent.steps += batch.steps
+    agent.updates += 1
+    agent.returns.append(float(discounted.mean()))
+    agent.objectives.append(before.objective)
+    agent.episode_counts.append(agent.episodes)
+    g = improvement.gradient
+    cosine = None
+    if before.gradient is not None:
+        norms = float(np.linalg.norm(g) * np.linalg.norm(before.gradient))
+        cosine = float(g @ before.gradient / norms) if norms > 0 else None
+    return {"iteration": agent.updates, "episodes": agent.episodes, "steps": agent.steps,
+            "return": float(discounted.mean()), "objective": before.objective,
+            "gradient_norm": float(np.linalg.norm(g)), "gradient_cosine": cosine,
+            **improvement.diagnostics}
+
+
+def _ensure_bounded(ctx: Context, agent: Agent, batch: Batch) -> None:
+    """An unstable closed loop makes an lqr episode's cost overflow: say so, with the loop's
+    spectral radius, instead of learning from infinities."""
+    if np.isfinite(batch.r).all() and np.isfinite(batch.x_next).all():
+        return
+    assert isinstance(ctx.model, LQModel) and isinstance(ctx.policy, LinearGaussian)
+    K = ctx.policy.gain(agent.theta)
+    rho, _ = spectral_radius(ctx.model.A - ctx.model.B @ K)
+    raise SolverError(
+        f"the cost diverges: episodes of {ctx.config.max_steps} steps overflowed after "
+        f"{agent.updates} updates, with the closed loop A − BK at spectral radius {rho:.4g}; "
+        "start from a stabilizing actor.initial_gain, shorten max_steps, or lower the "
+        "learning_rate")
+
+
+# --- the result --------------------------------------------------------------------------------
+
+
+def _solution(ctx: Context, agents: list[Agent], trace: list[dict[str, Any]],
+              stopped: str | None, task: Task) -> Solution:
+    a0 = agents[0]
+    who = "seed 0 of " if len(agents) > 1 else ""
+    budget = (f"{'' if stopped is None else stopped_by(ctx.config, task, stopped) + '; '}"
+              f"{a0.updates:,} updates on {a0.episodes:,} episodes ({a0.steps:,} steps), "
+              f"{who}{len(agents)} seed{'s' * (len(agents) > 1)}")
+    common = {"converged": stopped is None, "stop_reason": stopped, "iterations": a0.updates,
+              "trace": trace}
+    curve = _learning_curve(agents)
+    if isinstance(ctx.model, FiniteMDP):
+        return _finite(ctx, agents, curve, budget, common, task)
+    return _linear(ctx, agents, curve, budget, common)
+
+
+def _learning_curve(agents: list[Agent]) -> list[dict[str, Any]]:
+    """Per update (over the updates every seed made): the sampled return and the exact J(θ) of
+    the policy that sampled it, as the mean (and standard deviation) over the seeds."""
+    count = min(len(a.returns) for a in agents)
+    R = np.array([a.returns[:count] for a in agents])
+    J = np.array([[np.nan if v is None else v for v in a.objectives[:count]] for a in agents])
+    E = np.array([a.episode_counts[:count] for a in agents], float)
+    rows = []
+    for i in range(count):
+        j = J[:, i]
+        known = not np.isnan(j).any()
+        rows.append({"update": i + 1, "episodes": float(E[:, i].mean()),
+                     "return": float(R[:, i].mean()), "return_std": float(R[:, i].std()),
+                     "objective": float(j.mean()) if known else None,
+                     "objective_std": float(j.std()) if known else None})
+    return rows
+
+
+def _finite(ctx: Context, agents: list[Agent], curve: list[dict[str, Any]], budget: str,
+            common: dict[str, Any], task: Task) -> Solution:
+    model = ctx.model
+    assert isinstance(model, FiniteMDP) and isinstance(ctx.policy, Softmax)
+    ref = measures.exact_reference(model, task.rng, None)
+    optimal = float(model.initial @ ref.values)
+    live = ~model.terminal
+    runs, scored = [], []
+    for i, a in enumerate(agents):
+        got = _score_softmax(model, ctx.policy, a.theta, ref)
+        scored.append(got)
+        runs.append({**measures.identity(i, a.rng), "updates": a.updates, "episodes": a.episodes,
+                     "steps": a.steps, **{k: got[k] for k in SCORES}})
+    best = scored[0]
+    extras: dict[str, Any] = {
+        "learning_curve": curve,
+        "seeds": {"count": len(agents), **{k: measures.spread([r[k] for r in runs])
+                                          for k in SCORES}, "runs": runs},
+        "optimal_value": optimal, **{k: best[k] for k in SCORES},
+        "theta": [[float(t) if ok else None for t, ok in zip(row, avail, strict=True)]
+                  for row, avail in zip(agents[0].theta.reshape(model.n_states, -1).tolist(),
+                                        model.available.T.tolist(), strict=True)],
+        "updates": agents[0].updates, "episodes": agents[0].episodes, "steps": agents[0].steps,
+    }
+    value = best["policy_value"]
+    shown = "undefined (may never terminate)" if value is None else f"{value:.6g}"
+    greedy_shown = "undefined" if best["greedy_value"] is None else f"{best['greedy_value']:.6g}"
+    message = (f"{budget}: π_θ worth {shown} vs V* {optimal:.6g} at p(x0) (exactly); its greedy "
+               f"policy {greedy_shown}, optimal in {best['optimal_fraction']:.0%} of reachable "
+               "states")
+    gap = optimal - value if value is not None else np.inf
+    return Solution(values=np.where(live, best["values"], 0.0), q_values=best["q_values"],
+                    policy=best["greedy"], policy_probabilities=best["pi"],
+                    error_bound=float(gap), message=message, extras=extras, **common)
+
+
+SCORES = ("policy_value", "greedy_value", "optimality_ratio", "optimal_fraction")
+
+
+def _score_softmax(model: FiniteMDP, policy: Softmax, theta: np.ndarray,
+                   ref: measures.Reference) -> dict[str, Any]:
+    """π_θ and its greedy version, valued exactly against V*."""
+    pi = policy.table(theta)
+    live = ~model.terminal
+    V = policy_values(model, pi)
+    value = start_value(model, V)
+    mu = greedy(np.where(model.available, pi.T, -np.inf), live)
+    greedy_value = start_value(model, policy_values(model, measures.one_hot(mu, model.n_actions)))
+    states = np.flatnonzero(ref.reachable & live)
+    scale = max(1.0, float(np.abs(ref.values).max(initial=0.0)))
+    best = ref.q_values[mu[states], states] >= ref.values[states] - \
+        measures.OPTIMAL_TOLERANCE * scale
+    optimal = float(model.initial @ ref.values)
+    ratio = value / optimal if value is not None and optimal > 0 else None
+    Q = Bellman(model).q(np.nan_to_num(V)) if value is not None else None
+    return {"pi": pi, "values": np.nan_to_num(V), "greedy": mu,
+            "q_values": None if Q is None else np.where(model.available, Q, -np.inf),
+            "policy_value": value, "greedy_value": greedy_value, "optimality_ratio": ratio,
+            "optimal_fraction": float(best.mean()) if len(states) else 1.0}
+
+
+def _linear(ctx: Context, agents: list[Agent], curve: list[dict[str, Any]], budget: str,
+            common: dict[str, Any]) -> Solution:
+    model = ctx.model
+    assert isinstance(model, LQModel) and isinstance(ctx.policy, LinearGaussian)
+    P_opt, K_opt, _ = lq.dare(model)
+    optimal = lq.cost_terms(model, P_opt)["expected_cost"]
+    runs, scored = [], []
+    for i, a in enumerate(agents):
+        got = _score_gain(model, ctx.policy.gain(a.theta), K_opt, optimal)
+        scored.append(got)
+        runs.append({**measures.identity(i, a.rng), "updates": a.updates, "episodes": a.episodes,
+                     "steps": a.steps, **{k: got[k] for k in LQ_SCORES}})
+    best = scored[0]
+    K = ctx.policy.gain(agents[0].theta)
+    J_star = ctx.exact(_deterministic_theta(ctx.policy, K_opt)).objective
+    extras: dict[str, Any] = {
+        "gain": K.tolist(), "std": ctx.policy.sigma(agents[0].theta).tolist(),
+        "optimal_gain": K_opt.tolist(),
+        **{k: best[k] for k in LQ_SCORES},
+        "optimal_cost": optimal, "optimal_value": -optimal,
+        "optimal_objective": J_star,
+        "closed_loop_eigenvalues": best["eigenvalues"],
+        "learning_curve": curve,
+        "seeds": {"count": len(agents), **{k: measures.spread([r[k] for r in runs])
+                                          for k in LQ_SCORES}, "runs": runs},
+        "updates": agents[0].updates, "episodes": agents[0].episodes, "steps": agents[0].steps,
+        "iterations": common["iterations"], "trace": common["trace"],
+    }
+    cost = best["policy_cost"]
+    shown = "infinite (unstable closed loop)" if cost is None else f"{cost:.6g}"
+    message = (f"{budget}: u = −Kx costs {shown} vs the Riccati optimum {optimal:.6g} "
+               f"(exactly); ‖K − K*‖/‖K*‖ = {best['gain_error']:.3g}")
+    gap = np.inf if cost is None else cost - optimal
+    return Solution(values=P_opt, q_values=None, policy=K, error_bound=float(gap),
+                    message=message, extras=extras, **common)
+
+
+LQ_SCORES = ("policy_cost", "policy_value", "optimality_ratio", "gain_error")
+
+
+def _deterministic_theta(policy: LinearGaussian, K: np.ndarray) -> np.ndarray:
+    theta = np.zeros(policy.size)
+    theta[: K.size] = K.ravel()
+    return theta
+
+
+def _score_gain(model: LQModel, K: np.ndarray, K_opt: np.ndarray,
+                optimal: float) -> dict[str, Any]:
+    """The cost of u = −Kx over the infinite horizon (the Lyapunov equation (3.80)), against the
+    Riccati optimum."""
+    A, B = lq.scaled(model)
+    rho, _ = spectral_radius(A - B @ K)
+    cost = None
+    if rho < 1.0:
+        P, _ = lq.lyapunov(model, K)
+        cost = lq.cost_terms(model, P)["expected_cost"]
+    error = float(np.linalg.norm(K - K_opt) / max(np.linalg.norm(K_opt), np.finfo(float).tiny))
+    return {"policy_cost": cost, "policy_value": None if cost is None else -cost,
+            "optimality_ratio": None if cost is None or cost <= 0 else optimal / cost,
+            "gain_error": error, "eigenvalues": eigen_pairs(model.A - model.B @ K)}
