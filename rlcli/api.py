@@ -380,7 +380,7 @@ def solve(
     stop = stop or StopSignal()
     stop.start(time_limit)
     task = Task(np.random.default_rng(loaded.spec.seed), progress,
-                prepared.policy if entry.needs_policy else None, stop)
+                prepared.policy if entry.needs_policy else None, stop, loaded.directory)
     try:
         with np.errstate(over="ignore", invalid="ignore"):  # overflow is caught just below
             solution = entry.solve(prepared.model, settings, task)

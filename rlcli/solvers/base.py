@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Annotated, Any, Protocol
 
 import numpy as np
@@ -110,12 +111,14 @@ class Task:
         policy: the spec's policy, for solvers that evaluate one: π(u | x) of shape (|X|, |U|)
             on a finite MDP, the gains K of u = −Kx on an LQ model.
         stop: polled at safe points; see ``StopSignal``.
+        directory: the spec's directory, against which files named in the settings resolve.
     """
 
     rng: np.random.Generator
     progress: Progress = None
     policy: np.ndarray | None = None
     stop: StopSignal = field(default_factory=StopSignal)
+    directory: Path | None = None
 
 
 class Solver(Protocol):

@@ -27,6 +27,10 @@ SOLVERS: LazyRegistry[SolverEntry] = LazyRegistry(
         "sarsa_lambda": ("tabular.sarsa_lambda", "ENTRY"),
         "q_lambda": ("tabular.q_lambda", "ENTRY"),
         "reinforce": ("gradient.reinforce", "ENTRY"),
+        "actor_critic": ("gradient.actor_critic", "ENTRY"),
+        "off_policy_pg": ("gradient.off_policy_pg", "ENTRY"),
+        "ppo": ("gradient.ppo", "ENTRY"),
+        "dpg": ("gradient.dpg", "ENTRY"),
     },
 )
 

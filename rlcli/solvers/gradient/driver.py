@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -53,6 +54,7 @@ class Agent:
     actor: Ascent
     critic: Critic | None = None
     critic_optimizer: Ascent | None = None
+    behavior: np.ndarray | None = None  # a fixed behaviour policy β(u | x), off-policy
     baseline: float = 0.0  # the running mean of returns (``baseline: mean``)
     baseline_count: int = 0
     episodes: int = 0
@@ -76,6 +78,7 @@ class Context:
     exact: Callable[[np.ndarray], exact_.Exact]
     total: int  # the budget, in episodes or steps
     by_steps: bool
+    directory: Path | None = None  # the spec's, for files the settings name
 
     def learning_rate(self, agent: Agent) -> float:
         done = agent.steps if self.by_steps else agent.episodes
@@ -94,6 +97,13 @@ class Context:
             return u, self.policy.log_prob(dist, x, u)
 
         return act
+
+    def new_optimizer(self) -> Ascent:
+        """An optimizer of the configured kind (Adam or plain ascent), with its clipping."""
+        o, clip = self.config.optimizer, self.config.max_grad_norm
+        if isinstance(o, Adam):
+            return Ascent("adam", o.beta1, o.beta2, o.epsilon, clip)
+        return Ascent("sgd", max_norm=clip)
 
     def new_critic(self) -> Critic:
         if isinstance(self.model, FiniteMDP):
@@ -219,13 +229,6 @@ def _policy(model: Model, config: GradientConfig) -> tuple[Policy, np.ndarray, C
     return gauss, gauss.initial(K0), lambda th: exact_.gaussian_objective(model, gauss, th, steps)
 
 
-def _optimizer(config: GradientConfig) -> Ascent:
-    o = config.optimizer
-    if isinstance(o, Adam):
-        return Ascent("adam", o.beta1, o.beta2, o.epsilon, config.max_grad_norm)
-    return Ascent("sgd", max_norm=config.max_grad_norm)
-
-
 # --- the loop ----------------------------------------------------------------------------------
 
 
@@ -237,8 +240,8 @@ def learn(model: Model, config: GradientConfig, task: Task, algorithm: Algorithm
     policy, theta0, exact = _policy(model, config)
     by_steps, total = config.budget()
     ctx = Context(model, environment(model), policy, model.discount, config, exact, total,
-                  by_steps)
-    agents = [Agent(g, theta0.copy(), _optimizer(config)) for g in task.rng.spawn(config.seeds)]
+                  by_steps, task.directory)
+    agents = [Agent(g, theta0.copy(), ctx.new_optimizer()) for g in task.rng.spawn(config.seeds)]
     for agent in agents:
         if algorithm.setup is not None:
             algorithm.setup(ctx, agent)

@@ -1,0 +1,107 @@
+"""Proximal policy optimization with clipping — Algorithm 5 of the reference chapter (§3.4.10;
+Schulman et al. 2017), with generalized advantage estimation (Schulman et al. 2016).
+
+Per batch D sampled from π_old = π_θ:
+
+1. GAE(λ) advantages Â_k = Σ_j (γλ)^j δ_{k+j} (3.169)–(3.171) from the critic V_φ, and the
+   λ-returns R_k(λ) = Â_k + V_φ(x_k) (3.168) as the critic's targets; Â normalized to mean 0,
+   standard deviation 1 over the batch (``normalize_advantages``).
+2. ``epochs`` passes over the batch in shuffled minibatches of ``minibatch`` steps, each one
+   ascent step on the clipped surrogate (3.173) L = mean min(l_kÂ_k, clip(l_k, ε)Â_k), with the
+   likelihood ratio l_k = π_θ(u_k | x_k)/π_old(u_k | x_k) (3.174) and clip (3.175), plus
+   ``entropy_coef``·mean H(π_θ(· | x_k)); and one descent step of the critic on
+   ``value_coef``·½·mean (V_φ(x_k) − R_k(λ))² — the gradient that critic's parameters get from
+   PPO's combined loss, with the actor's optimizer and step size.
+
+∇L = mean l_kÂ_k∇ ln π_θ where a sample is not clipped away, 0 where it is; at θ = θ_old every
+l_k = 1 and ∇L is the plain policy gradient with advantages Â (which the trace scores against
+∇J). Diagnostics per update: the approximate KL divergence E[(l − 1) − ln l] between π_old and
+the final π_θ (Schulman's estimator, as in Stable-Baselines3), the fraction of samples clipped
+in the last epoch, and the entropy.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import Field
+
+from ...spec import Real
+from ..base import FINITE, LQ
+from .driver import Agent, Algorithm, Context, Improvement, gradient_learner
+from .rollouts import Batch, gae
+from .settings import GradientConfig
+
+
+class Config(GradientConfig):
+    """PPO-clip (Algorithm 5) with GAE(λ)."""
+
+    algorithm: Literal["ppo"]
+    gae_lambda: Annotated[Real, Field(ge=0.0, le=1.0)] = Field(
+        0.95, description="λ ∈ [0, 1] of GAE (3.169): 0 the TD residual, 1 the Monte Carlo "
+                          "advantage.")
+    clip: Annotated[Real, Field(gt=0.0)] = Field(0.2, description="ε > 0 of clip(l, ε) (3.175).")
+    epochs: Annotated[int, Field(ge=1, le=1000, strict=True)] = Field(
+        10, description="Passes over each batch.")
+    minibatch: Annotated[int, Field(ge=1, strict=True)] = Field(
+        64, description="Steps per ascent step (the batch's steps if fewer).")
+    value_coef: Annotated[Real, Field(ge=0.0)] = Field(
+        0.5, description="Weight of the critic's loss ½(V − R(λ))² (its step size is "
+                         "value_coef × learning_rate under plain ascent).")
+    entropy_coef: Annotated[Real, Field(ge=0.0)] = Field(
+        0.0, description="Weight of the entropy bonus H(π(· | x)).")
+    normalize_advantages: bool = Field(True, description="Â to mean 0, std 1 per batch.")
+
+
+def setup(ctx: Context, agent: Agent) -> None:
+    agent.critic = ctx.new_critic()
+    agent.critic_optimizer = ctx.new_optimizer()
+
+
+def improve(ctx: Context, agent: Agent, batch: Batch) -> Improvement:
+    config: Config = ctx.config  # type: ignore[assignment]
+    critic, policy = agent.critic, ctx.policy
+    assert critic is not None and agent.critic_optimizer is not None
+    k, e = batch.samples()
+    A = gae(batch, critic.values(batch.x), critic.values(batch.x_next), ctx.gamma,
+            config.gae_lambda)[k, e]
+    returns = A + critic.values(batch.x)[k, e]
+    if config.normalize_advantages and len(A) > 1:
+        A = (A - A.mean()) / (A.std() + 1e-8)
+    x, u, old = batch.x[k, e], batch.u[k, e], batch.logp[k, e]
+    n = len(A)
+    g0 = policy.score(agent.theta, x, u, A) / max(n, 1)  # ∇L at θ_old: every ratio is 1
+    size = min(config.minibatch, n)
+    rate = ctx.learning_rate(agent)
+    clipped = 0.0
+    for _ in range(config.epochs):
+        order = agent.rng.permutation(n)
+        clipped = 0.0
+        for start in range(0, n, size):
+            mb = order[start:start + size]
+            ratio = np.exp(policy.log_prob(policy.dist(agent.theta), x[mb], u[mb]) - old[mb])
+            outside = np.abs(ratio - 1.0) > config.clip
+            # the min of (3.173) takes the clipped term — and no gradient — where it is smaller
+            cut = outside & ((A[mb] > 0) == (ratio > 1.0))
+            clipped += float(outside.sum())
+            g = policy.score(agent.theta, x[mb], u[mb], np.where(cut, 0.0, ratio * A[mb]))
+            if config.entropy_coef:
+                g = g + config.entropy_coef * policy.entropy_gradient(
+                    agent.theta, x[mb], np.ones(len(mb)))
+            ctx.step_actor(agent, g / len(mb))
+            value_grad = critic.gradient(x[mb], returns[mb])
+            critic.w = agent.critic_optimizer.step(critic.w, -config.value_coef * value_grad,
+                                                   rate)
+    dist = policy.dist(agent.theta)
+    log_ratio = policy.log_prob(dist, x, u) - old
+    kl = float(np.mean(np.expm1(log_ratio) - log_ratio)) if n else 0.0
+    entropy = float(policy.entropy(dist, x).mean()) if n else 0.0
+    return Improvement(g0, {"approx_kl": kl, "clip_fraction": clipped / max(n, 1),
+                            "entropy": entropy})
+
+
+ENTRY = gradient_learner(
+    "ppo", Config, Algorithm(Context.on_policy, improve, setup),
+    "PPO-clip, Algorithm 5: clipped surrogate (3.173) with GAE(λ) (3.169), minibatch epochs",
+    FINITE | LQ)
