@@ -156,10 +156,10 @@ def default_actor(model: Model, config: GradientConfig) -> Any:
     if config.actor is not None:
         return config.actor
     if isinstance(model, FiniteMDP):
-        return SoftmaxActor(kind="softmax")
+        return SoftmaxActor.model_validate({"kind": "softmax"})
     if config.algorithm == "dpg":  # type: ignore[attr-defined]
-        return LinearActor(kind="linear")
-    return GaussianActor(kind="gaussian")
+        return LinearActor.model_validate({"kind": "linear"})
+    return GaussianActor.model_validate({"kind": "gaussian"})
 
 
 def actor_fits(model: Model, config: GradientConfig) -> None:
@@ -239,6 +239,7 @@ def learn(model: Model, config: GradientConfig, task: Task, algorithm: Algorithm
     actor_fits(model, config)
     policy, theta0, exact = _policy(model, config)
     by_steps, total = config.budget()
+    assert isinstance(model, FiniteMDP | LQModel)
     ctx = Context(model, environment(model), policy, model.discount, config, exact, total,
                   by_steps, task.directory)
     agents = [Agent(g, theta0.copy(), ctx.new_optimizer()) for g in task.rng.spawn(config.seeds)]

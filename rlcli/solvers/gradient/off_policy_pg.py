@@ -84,7 +84,7 @@ def _behavior(model: Model, config: Config) -> Any:
         return config.behavior
     if isinstance(model, FiniteMDP):
         return EpsilonSoft(kind="epsilon_soft")
-    return GaussianBehavior(kind="gaussian")
+    return GaussianBehavior.model_validate({"kind": "gaussian"})
 
 
 def fixed_table(model: Model, config: Config, directory: Path | None) -> np.ndarray | None:

@@ -51,7 +51,8 @@ class Batch:
 
     def samples(self) -> tuple[np.ndarray, np.ndarray]:
         """The (k, e) indices of the steps that happened."""
-        return np.nonzero(self.alive)
+        k, e = np.nonzero(self.alive)
+        return k, e
 
     def discounts(self, gamma: float) -> np.ndarray:
         """γ^k for each row k, (T, 1)."""
@@ -67,9 +68,8 @@ def collect(env: Env, act: Act, episodes: int, max_steps: int,
     """``episodes`` episodes of at most ``max_steps`` steps, sampled in parallel; an episode ends
     at a terminal state or is truncated at ``max_steps``."""
     x = env.reset(rng, episodes)
-    finite = isinstance(env, FiniteEnv)
-    active = ~env.model.terminal[x] if finite else np.ones(episodes, bool)
-    shape = (max_steps, episodes) + x.shape[1:]
+    active = ~env.model.terminal[x] if isinstance(env, FiniteEnv) else np.ones(episodes, bool)
+    shape = (max_steps, episodes, *x.shape[1:])
     X = np.zeros(shape, x.dtype)
     Xn = np.zeros(shape, x.dtype)
     U: np.ndarray | None = None
@@ -85,7 +85,7 @@ def collect(env: Env, act: Act, episodes: int, max_steps: int,
         xs = x[idx]
         u, lp = act(xs, rng)
         if U is None:
-            U = np.zeros((max_steps, episodes) + u.shape[1:], u.dtype)
+            U = np.zeros((max_steps, episodes, *u.shape[1:]), u.dtype)
         nxt, r, done = env.step(rng, xs, u)
         X[k, idx], U[k, idx], Xn[k, idx] = xs, u, nxt
         R[k, idx], logp[k, idx], alive[k, idx], term[k, idx] = r, lp, True, done
