@@ -267,7 +267,7 @@ def prepare(loaded: Loaded, *, simulating: bool = False,
                     "the expected cost and the trajectory of the forward pass"))])
             from .problems import lqr
 
-            return Prepared(loaded, model, lqr.prepare(spec, model))
+            return Prepared(loaded, model, lqr.prepare(spec, model, loaded.directory))
         assert isinstance(model, FiniteMDP)
         if simulating:
             return _simulated(loaded, model, policy_file)

@@ -284,7 +284,7 @@ def _solve_one(path: Path, target: Path | None, solver: str | None, overrides: l
             elif not quiet:
                 from rich.console import Console
 
-                from .render.result import render
+                from .render import render
 
                 render(result, Console())
             if result.exit_code:

@@ -15,7 +15,7 @@ LAYERS = [
     ["errors", "lazy", "defaults"],
     ["loader", "validation"],
     ["spec", "schedules", "arrays"],
-    ["models", "linear_systems", "sampler"],
+    ["models", "linear_systems", "sampler", "envs"],
     ["problems"],
     ["solvers"],
     ["result"],

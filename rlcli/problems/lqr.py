@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import math
 import numbers
+from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
@@ -23,8 +24,18 @@ from pydantic import Field
 from .. import linear_systems as lq
 from ..errors import Issue, IssueList, SpecError
 from ..models import LQModel
-from ..spec import Discount, Horizon, LinearPolicy, Matrix, MatrixData, Strict, Vector
+from ..spec import (
+    Discount,
+    Horizon,
+    LinearPolicy,
+    Matrix,
+    MatrixData,
+    ResultPolicy,
+    Strict,
+    Vector,
+)
 from . import ProblemKind, ensure_fits
+from .policy import gain_from_result
 
 
 class LqrProblem(Strict):
@@ -404,7 +415,7 @@ def check_infinite_horizon(model: LQModel, names: dict[str, str], issues: IssueL
         )
 
 
-def prepare(spec: Any, model: LQModel) -> np.ndarray | None:
+def prepare(spec: Any, model: LQModel, directory: Path | None = None) -> np.ndarray | None:
     """The spec's ``policy:`` as gains K ((m, n), or (N, m, n) per stage), checked against the
     model — an infinite horizon needs ρ(√γ(A − BK)) < 1, or the policy's cost is infinite —
     and no finite-MDP solver settings on an lqr problem. Issues are raised together. Then a
@@ -422,26 +433,29 @@ def prepare(spec: Any, model: LQModel) -> np.ndarray | None:
             )
     policy = spec.policy
     K = None
-    if policy is not None and not isinstance(policy, LinearPolicy):
+    if policy is not None and not isinstance(policy, LinearPolicy | ResultPolicy):
         issues.add(
             ("policy", "kind"),
             f"an lqr problem takes a linear policy u = −Kx "
-            f"(policy: {{kind: linear, K: [[...]]}}), not "
-            f"'{policy.kind}'",
+            f"(policy: {{kind: linear, K: [[...]]}}) or the gain of a result "
+            f"({{kind: result, path: ...}}), not '{policy.kind}'",
         )
     elif policy is not None:
-        K = read_matrix(policy.K, ("policy", "K"), issues, stages=True, what="gain matrix")
+        where = ("policy", "K") if isinstance(policy, LinearPolicy) else ("policy", "path")
+        data = policy.K if isinstance(policy, LinearPolicy) else \
+            gain_from_result(policy, directory)
+        K = read_matrix(data, where, issues, stages=True, what="gain matrix")
         if K is not None:
-            check_horizon(K, ("policy", "K"), "K", model.horizon, issues)
+            check_horizon(K, where, "K", model.horizon, issues)
             n, m = model.n_states, model.n_inputs
             if K.shape[-2:] != (m, n):
                 issues.add(
-                    ("policy", "K"),
+                    where,
                     f"is {_shape(K)}, expected {m}×{n} (m×n: one row "
                     f"per input, one column per state)",
                 )
             elif model.horizon is None and K.ndim == 2:
-                check_stable(model, K, issues)
+                check_stable(model, K, issues, where)
     issues.raise_if_any()
     steps = getattr(spec.solver, "trajectory_steps", None)
     if steps is not None and model.horizon is None:
@@ -453,13 +467,14 @@ def prepare(spec: Any, model: LQModel) -> np.ndarray | None:
     return K
 
 
-def check_stable(model: LQModel, K: np.ndarray, issues: IssueList) -> None:
+def check_stable(model: LQModel, K: np.ndarray, issues: IssueList,
+                 where: tuple[str, ...] = ("policy", "K")) -> None:
     A, B = lq.scaled(model)
     rho, lam = lq.spectral_radius(A - B @ K)
     if rho >= 1.0 - lq.UNIT_CIRCLE:
         loop = "A − BK" if model.discount == 1.0 else f"√γ·(A − BK) (γ = {model.discount:g})"
         issues.add(
-            ("policy", "K"),
+            where,
             (
                 f"the closed loop {loop} is not stable: it has the eigenvalue {lq.fmt_complex(lam)} "
                 f"with |λ| = {rho:.6g} ≥ 1, so this policy's cost over an infinite horizon is "

@@ -134,6 +134,39 @@ def _from_result(
     return table
 
 
+def gain_from_result(policy: ResultPolicy, spec_dir: Path | None) -> list[Any]:
+    """The gain K of a linear policy in a result JSON written by ``rlcli solve`` on an lqr problem
+    (its ``gain``, or the per-stage ``gains`` of a finite horizon), as nested lists for the lqr
+    builder's checks; problems with the file are issues at ``policy.path``."""
+    data = _read_result(policy, spec_dir)
+    gain = data.get("gain", data.get("gains"))
+    if not isinstance(gain, list):
+        raise SpecError([Issue(("policy", "path"),
+                               f"{str(_resolve(policy, spec_dir))!r} holds no linear policy (no "
+                               "'gain'): it is not the result of an lqr problem")])
+    return gain
+
+
+def _resolve(policy: ResultPolicy, spec_dir: Path | None) -> Path:
+    path = Path(policy.path)
+    return spec_dir / path if not path.is_absolute() and spec_dir is not None else path
+
+
+def _read_result(policy: ResultPolicy, spec_dir: Path | None) -> dict[str, Any]:
+    path = _resolve(policy, spec_dir)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise SpecError([Issue(("policy", "path"), f"no such result file {str(path)!r}")]) from None
+    except (OSError, ValueError):
+        raise SpecError([Issue(("policy", "path"), f"{str(path)!r} is not a result JSON written "
+                                                    "by rlcli solve")]) from None
+    if not isinstance(data, dict):
+        raise SpecError([Issue(("policy", "path"), f"{str(path)!r} is not a result JSON written "
+                                                    "by rlcli solve")])
+    return data
+
+
 def _probability(p: Any) -> float:
     if isinstance(p, bool) or not isinstance(p, int | float):
         raise TypeError(p)

@@ -29,13 +29,6 @@ def fmt(v: float) -> str:
 
 
 def render(result: Result, console: Console) -> None:
-    from .gradient import is_gradient
-
-    if is_gradient(result):  # policy gradients, on either family
-        from .gradient import render as render_gradient
-
-        render_gradient(result, console)
-        return
     if result.model.family == "lq":  # matrices and trajectories, not states and actions
         from .lqr import render as render_lq
 

@@ -183,7 +183,7 @@ def _gain(model: LQModel, actor: GaussianActor | LinearActor) -> np.ndarray:
     K = np.asarray(actor.initial_gain, float) if _numeric(actor.initial_gain) else None
     if K is None or K.shape != (m, n) or not np.isfinite(K).all():
         raise SpecError([Issue(("solver", "actor", "initial_gain"),
-                               f"expected an {m}×{n} matrix of numbers (one row per input, one "
+                               f"expected a matrix of shape {m}×{n} (one row per input, one "
                                "column per state)")])
     return K
 

@@ -128,7 +128,7 @@ def _check_gaussian(model: LQModel, behavior: GaussianBehavior) -> None:
     if behavior.K is not None:
         K = np.asarray(behavior.K, float) if _numbers(behavior.K) else None
         if K is None or K.shape != (m, n):
-            issues.append(Issue(("solver", "behavior", "K"), f"expected an {m}×{n} matrix"))
+            issues.append(Issue(("solver", "behavior", "K"), f"expected a matrix of shape {m}×{n}"))
     if isinstance(behavior.std, list):
         std = np.asarray(behavior.std, float) if _numbers(behavior.std) else None
         if std is None or std.shape != (m,) or (std <= 0).any():
