@@ -41,7 +41,9 @@ from .policies import LinearGaussian, Policy, Softmax
 from .rollouts import Act, Batch, collect
 from .settings import Adam, GaussianActor, GradientConfig, LinearActor, SoftmaxActor
 
-# Above this many updates the trace keeps every k-th row (k chosen to keep about this many).
+# The trace keeps a row per update up to this many rows; beyond, every other row is dropped and
+# the spacing doubles (so a long run keeps between TRACE_ROWS/2 and TRACE_ROWS rows, evenly
+# spaced). The learning curve keeps every update.
 TRACE_ROWS = 2000
 
 
@@ -222,10 +224,8 @@ def _policy(model: Model, config: GradientConfig) -> tuple[Policy, np.ndarray, C
     gauss = LinearGaussian(model.n_states, model.n_inputs, sigma, learn_std)
     steps = config.max_steps
     if isinstance(actor, LinearActor):  # DPG's objective is the deterministic policy's
-        deterministic = LinearGaussian(model.n_states, model.n_inputs, np.zeros(model.n_inputs),
-                                       False)
         return gauss, gauss.initial(K0), \
-            lambda th: exact_.gaussian_objective(model, deterministic, th, steps)
+            lambda th: exact_.linear_objective(model, gauss.gain(th), steps)
     return gauss, gauss.initial(K0), lambda th: exact_.gaussian_objective(model, gauss, th, steps)
 
 
@@ -246,9 +246,9 @@ def learn(model: Model, config: GradientConfig, task: Task, algorithm: Algorithm
     for agent in agents:
         if algorithm.setup is not None:
             algorithm.setup(ctx, agent)
+    optimum = _optimum(ctx, task)
     trace: list[dict[str, Any]] = []
-    expected = -(-total // config.batch) if not by_steps else None
-    every = 1 if expected is None else max(1, -(-expected // TRACE_ROWS))
+    every = 1
     stopped: str | None = None
     while True:
         running = [a for a in agents if (a.steps if by_steps else a.episodes) < total]
@@ -260,11 +260,14 @@ def learn(model: Model, config: GradientConfig, task: Task, algorithm: Algorithm
             break
         for agent in running:
             row = _update(ctx, agent, algorithm)
-            if agent is agents[0] and (agent.updates % every == 0 or agent.updates == 1):
+            if agent is agents[0] and (agent.updates - 1) % every == 0:
                 trace.append(row)
-                if task.progress:
-                    task.progress(agent.updates, row["gradient_cosine"] or 0.0)
-    return _solution(ctx, agents, trace, stopped, task)
+                if len(trace) > TRACE_ROWS:
+                    trace[:] = trace[::2]
+                    every *= 2
+                if task.progress and row["objective"] is not None:
+                    task.progress(agent.updates, optimum.objective - row["objective"])
+    return _solution(ctx, agents, trace, stopped, task, optimum)
 
 
 def _update(ctx: Context, agent: Agent, algorithm: Algorithm) -> dict[str, Any]:
@@ -316,8 +319,28 @@ def _ensure_bounded(ctx: Context, agent: Agent, batch: Batch) -> None:
 # --- the result --------------------------------------------------------------------------------
 
 
+@dataclass(frozen=True)
+class Optimum:
+    """The exact optimum: J* (V*(p(x0)), or J_T of the Riccati gain on lqr) and where it came
+    from — the dynamic-programming reference, or the Riccati solution (P*, K*)."""
+
+    objective: float
+    finite: measures.Reference | None = None
+    riccati: tuple[np.ndarray, np.ndarray] | None = None
+
+
+def _optimum(ctx: Context, task: Task) -> Optimum:
+    if isinstance(ctx.model, FiniteMDP):
+        ref = measures.exact_reference(ctx.model, task.rng, None)
+        return Optimum(float(ctx.model.initial @ ref.values), finite=ref)
+    assert isinstance(ctx.model, LQModel) and isinstance(ctx.policy, LinearGaussian)
+    P, K, _ = lq.dare(ctx.model)
+    J = exact_.linear_objective(ctx.model, K, ctx.config.max_steps).objective
+    return Optimum(np.nan if J is None else J, riccati=(P, K))
+
+
 def _solution(ctx: Context, agents: list[Agent], trace: list[dict[str, Any]],
-              stopped: str | None, task: Task) -> Solution:
+              stopped: str | None, task: Task, optimum: Optimum) -> Solution:
     a0 = agents[0]
     who = "seed 0 of " if len(agents) > 1 else ""
     budget = (f"{'' if stopped is None else stopped_by(ctx.config, task, stopped) + '; '}"
@@ -327,8 +350,8 @@ def _solution(ctx: Context, agents: list[Agent], trace: list[dict[str, Any]],
               "trace": trace}
     curve = _learning_curve(agents)
     if isinstance(ctx.model, FiniteMDP):
-        return _finite(ctx, agents, curve, budget, common, task)
-    return _linear(ctx, agents, curve, budget, common)
+        return _finite(ctx, agents, curve, budget, common, optimum)
+    return _linear(ctx, agents, curve, budget, common, optimum)
 
 
 def _learning_curve(agents: list[Agent]) -> list[dict[str, Any]]:
@@ -350,10 +373,11 @@ def _learning_curve(agents: list[Agent]) -> list[dict[str, Any]]:
 
 
 def _finite(ctx: Context, agents: list[Agent], curve: list[dict[str, Any]], budget: str,
-            common: dict[str, Any], task: Task) -> Solution:
+            common: dict[str, Any], optimum: Optimum) -> Solution:
     model = ctx.model
     assert isinstance(model, FiniteMDP) and isinstance(ctx.policy, Softmax)
-    ref = measures.exact_reference(model, task.rng, None)
+    ref = optimum.finite
+    assert ref is not None
     optimal = float(model.initial @ ref.values)
     live = ~model.terminal
     runs, scored = [], []
@@ -411,10 +435,11 @@ def _score_softmax(model: FiniteMDP, policy: Softmax, theta: np.ndarray,
 
 
 def _linear(ctx: Context, agents: list[Agent], curve: list[dict[str, Any]], budget: str,
-            common: dict[str, Any]) -> Solution:
+            common: dict[str, Any], optimum: Optimum) -> Solution:
     model = ctx.model
     assert isinstance(model, LQModel) and isinstance(ctx.policy, LinearGaussian)
-    P_opt, K_opt, _ = lq.dare(model)
+    assert optimum.riccati is not None
+    P_opt, K_opt = optimum.riccati
     optimal = lq.cost_terms(model, P_opt)["expected_cost"]
     runs, scored = [], []
     for i, a in enumerate(agents):
@@ -424,13 +449,12 @@ def _linear(ctx: Context, agents: list[Agent], curve: list[dict[str, Any]], budg
                      "steps": a.steps, **{k: got[k] for k in LQ_SCORES}})
     best = scored[0]
     K = ctx.policy.gain(agents[0].theta)
-    J_star = ctx.exact(_deterministic_theta(ctx.policy, K_opt)).objective
     extras: dict[str, Any] = {
         "gain": K.tolist(), "std": ctx.policy.sigma(agents[0].theta).tolist(),
         "optimal_gain": K_opt.tolist(),
         **{k: best[k] for k in LQ_SCORES},
         "optimal_cost": optimal, "optimal_value": -optimal,
-        "optimal_objective": J_star,
+        "optimal_objective": optimum.objective,
         "closed_loop_eigenvalues": best["eigenvalues"],
         "learning_curve": curve,
         "seeds": {"count": len(agents), **{k: measures.spread([r[k] for r in runs])
@@ -448,12 +472,6 @@ def _linear(ctx: Context, agents: list[Agent], curve: list[dict[str, Any]], budg
 
 
 LQ_SCORES = ("policy_cost", "policy_value", "optimality_ratio", "gain_error")
-
-
-def _deterministic_theta(policy: LinearGaussian, K: np.ndarray) -> np.ndarray:
-    theta = np.zeros(policy.size)
-    theta[: K.size] = K.ravel()
-    return theta
 
 
 def _score_gain(model: LQModel, K: np.ndarray, K_opt: np.ndarray,

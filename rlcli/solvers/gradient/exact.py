@@ -64,8 +64,12 @@ def gaussian_objective(model: LQModel, policy: LinearGaussian, theta: np.ndarray
                        steps: int) -> Exact:
     """J_T and its gradient in θ = (vec K, ln σ) — or vec K when σ is fixed (0 for DPG's
     deterministic policy)."""
-    K, sigma = policy.gain(theta), policy.sigma(theta)
-    return _lq_objective(model, K, sigma, steps, policy.learn_std)
+    return _lq_objective(model, policy.gain(theta), policy.sigma(theta), steps, policy.learn_std)
+
+
+def linear_objective(model: LQModel, K: np.ndarray, steps: int) -> Exact:
+    """J_T of the deterministic u = −Kx and its gradient in vec K."""
+    return _lq_objective(model, K, np.zeros(model.n_inputs), steps, False)
 
 
 def _lq_objective(model: LQModel, K: np.ndarray, sigma: np.ndarray, steps: int,
