@@ -1,0 +1,172 @@
+"""The policy-gradient solvers end to end (README, "Policy gradients"): the JSON they write, its
+reproducibility, the learned policy running elsewhere (``simulate --policy``, ``policy: {kind:
+result}``), anytime stops, divergence, and the terminal output."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+import rlcli
+from rlcli.api import build_model, load, simulate
+from rlcli.cli import app
+from rlcli.errors import SolverError, SpecError
+from rlcli.solvers.base import StopSignal
+
+FROZEN = {"problem": {"kind": "gridworld", "preset": "frozen_lake_4x4", "discount": 0.99},
+          "seed": 3}
+DOUBLE_INTEGRATOR = {"problem": {"kind": "lqr", "A": [[1.0, 0.1], [0.0, 1.0]],
+                                 "B": [[0.005], [0.1]], "Q": [[1.0, 0.0], [0.0, 1.0]],
+                                 "R": [[0.1]], "x0": [1.0, 0.0], "horizon": "infinite"},
+                     "seed": 1}
+FINITE_ALGORITHMS = ["reinforce", "actor_critic", "off_policy_pg", "ppo"]
+LQ_ALGORITHMS = ["reinforce", "actor_critic", "off_policy_pg", "ppo", "dpg"]
+
+
+def frozen(algorithm: str, **settings: object) -> dict:
+    return {**FROZEN, "solver": {"algorithm": algorithm, "episodes": 320, "batch": 32,
+                                 "max_steps": 100, **settings}}
+
+
+def integrator(algorithm: str, **settings: object) -> dict:
+    extra: dict = {"actor": {"kind": "linear", "initial_gain": [[1.0, 1.0]]}} \
+        if algorithm == "dpg" else {}
+    return {**DOUBLE_INTEGRATOR, "solver": {"algorithm": algorithm, "episodes": 256, "batch": 32,
+                                            "max_steps": 60, **extra, **settings}}
+
+
+def without_time(d: dict) -> dict:
+    return {k: v for k, v in d.items() if k != "wall_time_s"}
+
+
+@pytest.mark.parametrize("algorithm", FINITE_ALGORITHMS)
+def test_finite_result_has_the_common_measures(algorithm: str) -> None:
+    d = rlcli.solve(frozen(algorithm, seeds=2)).to_dict()
+    for key in ("optimal_value", "policy_value", "optimality_ratio", "greedy_value",
+                "optimal_fraction", "learning_curve", "seeds", "theta", "policy_probabilities",
+                "trace", "updates", "episodes", "steps"):
+        assert key in d, key
+    assert d["updates"] == 10 and d["episodes"] == 320 and d["seeds"]["count"] == 2
+    pi = np.array(d["policy_probabilities"])
+    live = [i for i, row in enumerate(pi) if row.sum() > 0]
+    assert np.allclose(pi[live].sum(axis=1), 1.0)
+    assert d["policy_value"] <= d["optimal_value"] + 1e-12
+    row = d["trace"][0]
+    assert {"iteration", "episodes", "steps", "return", "objective", "gradient_norm",
+            "gradient_cosine"} <= set(row)
+    assert -1.0 - 1e-12 <= row["gradient_cosine"] <= 1.0 + 1e-12
+    # the first update's policy is θ = 0, the uniform policy: its exact value is the objective
+    uniform = rlcli.solve({**FROZEN, "policy": {"kind": "uniform"},
+                           "solver": {"algorithm": "policy_evaluation"}}).to_dict()
+    p0 = build_model(load(FROZEN | {"solver": {"algorithm": "value_iteration"}})).initial
+    assert row["objective"] == pytest.approx(float(p0 @ np.array(uniform["values"])), abs=1e-10)
+    curve = d["learning_curve"][0]
+    assert {"update", "episodes", "return", "return_std", "objective", "objective_std"} <= set(curve)
+
+
+def test_diagnostics_of_ppo_and_off_policy() -> None:
+    ppo = rlcli.solve(frozen("ppo")).to_dict()["trace"]
+    assert all({"approx_kl", "clip_fraction", "entropy"} <= set(r) for r in ppo)
+    assert all(r["approx_kl"] >= -1e-12 and 0 <= r["clip_fraction"] <= 1 for r in ppo)
+    off = rlcli.solve(frozen("off_policy_pg")).to_dict()["trace"]
+    # 32 episodes per batch: the effective sample size lies in (0, 32]
+    assert all(0 < r["effective_sample_size"] <= 32 + 1e-9 for r in off)
+    on = rlcli.solve(frozen("off_policy_pg", behavior={"kind": "epsilon_soft", "epsilon": 1.0}))
+    assert on.to_dict()["trace"][0]["effective_sample_size"] == pytest.approx(32.0)  # θ = 0: β = π
+
+
+@pytest.mark.parametrize("algorithm", LQ_ALGORITHMS)
+def test_lq_result_has_the_common_measures(algorithm: str) -> None:
+    d = rlcli.solve(integrator(algorithm)).to_dict()
+    for key in ("gain", "std", "optimal_gain", "gain_error", "policy_cost", "optimal_cost",
+                "policy_value", "optimal_value", "optimality_ratio", "optimal_objective",
+                "closed_loop_eigenvalues", "learning_curve", "trace", "seeds"):
+        assert key in d, key
+    assert np.array(d["gain"]).shape == (1, 2)
+    assert d["optimal_value"] == pytest.approx(-d["optimal_cost"])
+    # the Riccati gain is the textbook's for this system (specs/lqr_infinite_horizon.yaml)
+    assert np.allclose(d["optimal_gain"], [[2.5857, 3.4434]], atol=1e-3)
+    assert d["trace"][0]["objective"] <= d["optimal_objective"] + 1e-9
+
+
+@pytest.mark.parametrize("spec", [frozen("ppo", seeds=2), integrator("reinforce")],
+                         ids=["finite", "lqr"])
+def test_same_spec_same_json(spec: dict) -> None:
+    a, b = (without_time(rlcli.solve(spec).to_dict()) for _ in range(2))
+    assert json.dumps(a) == json.dumps(b)
+
+
+def test_seed_zero_does_not_depend_on_the_seed_count() -> None:
+    one = rlcli.solve(frozen("reinforce")).to_dict()
+    three = rlcli.solve(frozen("reinforce", seeds=3)).to_dict()
+    assert one["theta"] == three["theta"] and one["trace"] == three["trace"]
+    assert three["seeds"]["runs"][0]["policy_value"] == one["policy_value"]
+
+
+def test_learned_softmax_runs_in_simulate_and_as_a_result_policy(tmp_path: Path) -> None:
+    result = rlcli.solve(frozen("reinforce"))
+    path = result.write(tmp_path / "pg.json")
+    value = result.to_dict()["policy_value"]
+    sim = simulate(FROZEN | {"solver": {"algorithm": "value_iteration"}},
+                         policy=path, episodes=200)
+    assert sim.to_dict()["exact_value"] == pytest.approx(value, abs=1e-12)
+    evaluated = rlcli.solve({**FROZEN, "policy": {"kind": "result", "path": str(path)},
+                             "solver": {"algorithm": "policy_evaluation"}}).to_dict()
+    assert np.allclose(evaluated["policy_probabilities"], result.to_dict()["policy_probabilities"])
+
+
+def test_learned_gain_runs_as_a_result_policy(tmp_path: Path) -> None:
+    result = rlcli.solve(integrator("dpg"))
+    path = result.write(tmp_path / "gain.json")
+    evaluated = rlcli.solve({**DOUBLE_INTEGRATOR, "policy": {"kind": "result", "path": str(path)},
+                             "solver": {"algorithm": "policy_evaluation"}}).to_dict()
+    assert evaluated["gain"] == result.to_dict()["gain"]
+    assert evaluated["expected_cost"] == pytest.approx(result.to_dict()["policy_cost"], rel=1e-9)
+
+
+def test_a_result_without_a_gain_is_a_located_error(tmp_path: Path) -> None:
+    path = rlcli.solve(frozen("reinforce")).write(tmp_path / "finite.json")
+    with pytest.raises(SpecError, match="no linear policy"):
+        rlcli.solve({**DOUBLE_INTEGRATOR, "policy": {"kind": "result", "path": str(path)},
+                     "solver": {"algorithm": "policy_evaluation"}})
+
+
+def test_interrupt_and_time_limit_keep_the_answer_so_far() -> None:
+    stop = StopSignal()
+    stop.interrupted = True
+    r = rlcli.solve(frozen("ppo"), stop=stop)
+    assert r.exit_code == 130 and r.solution.stop_reason == "interrupted"
+    assert r.to_dict()["updates"] == 0 and r.to_dict()["policy_value"] is not None
+    timed = rlcli.solve(frozen("reinforce", episodes=10**7), time_limit=0.5)
+    assert timed.exit_code == 3 and timed.solution.stop_reason == "time_limit"
+    assert 0 < timed.to_dict()["updates"] < 10**7 // 32
+
+
+def test_a_diverging_cost_is_a_clear_error() -> None:
+    # the linearized pendulum (specs/lqr_pendulum.yaml) falls over without feedback: |λ| = 1.213
+    spec = {"problem": {"kind": "lqr", "A": [[1.0375, 0.05], [0.75, 1.0]],
+                        "B": [[0.0075], [0.15]], "Q": [[2.0, 0.0], [0.0, 0.2]], "R": [[0.002]],
+                        "x0": [0.1, 0.0], "horizon": "infinite"},
+            "solver": {"algorithm": "reinforce", "episodes": 64, "max_steps": 5000}}
+    with pytest.raises(SolverError, match=r"the cost diverges.*spectral radius 1\.213"):
+        rlcli.solve(spec)
+
+
+def test_human_output_shows_the_exact_diagnostics(tmp_path: Path) -> None:
+    runner = CliRunner()
+    spec = tmp_path / "pg.yaml"
+    spec.write_text(json.dumps(frozen("reinforce")), encoding="utf-8")
+    done = runner.invoke(app, ["solve", str(spec)], env={"COLUMNS": "100"})
+    assert done.exit_code == 0, done.output
+    for words in ("what was learned, measured exactly", "exact J(θ)", "J*",
+                  "gradient estimate against the exact gradient"):
+        assert words in done.output
+    lq = tmp_path / "lq.yaml"
+    lq.write_text(json.dumps(integrator("ppo")), encoding="utf-8")
+    done = runner.invoke(app, ["solve", str(lq)], env={"COLUMNS": "100"})
+    assert done.exit_code == 0, done.output
+    assert "Riccati gain K*" in done.output and "‖K − K*‖/‖K*‖" in done.output
