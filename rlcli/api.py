@@ -38,7 +38,7 @@ from .validation import issues_from
 if TYPE_CHECKING:
     from pydantic import BaseModel
 
-    from .simulate import Simulation
+    from .simulate import LQSimulation, Simulation
     from .solvers.base import Solution
 
 
@@ -235,6 +235,7 @@ class Prepared:
     model: Model
     policy: np.ndarray | None
     policy_source: str | None = None
+    noise: np.ndarray | None = None  # σ of a Gaussian linear policy (lqr, simulate)
 
 
 def build_model(loaded: Loaded) -> Model:
@@ -262,9 +263,7 @@ def prepare(loaded: Loaded, *, simulating: bool = False,
             entry.check(model, spec.solver, loaded.directory)
         if isinstance(model, LQModel):  # no states to name and nothing finite-MDP to check
             if simulating:
-                raise SpecError([Issue(("problem", "kind"), (
-                    "simulate rolls out finite MDPs; for an lqr problem, `rlcli solve` reports "
-                    "the expected cost and the trajectory of the forward pass"))])
+                return _simulated_lq(loaded, model, policy_file)
             from .problems import lqr
 
             return Prepared(loaded, model, lqr.prepare(spec, model, loaded.directory))
@@ -340,6 +339,33 @@ def _simulated(loaded: Loaded, model: FiniteMDP, policy_file: str | Path | None)
     # γ = 1: the returns are finite only if π terminates — the check policy evaluation uses.
     ensure_well_posed(model, pi, negative_ok=False)
     return Prepared(loaded, model, pi, source)
+
+
+def _simulated_lq(loaded: Loaded, model: LQModel, policy_file: str | Path | None) -> Prepared:
+    """The linear policy ``rlcli simulate`` rolls out on an lqr problem: the gain (and σ) of a
+    result file, else the spec's ``policy:``; its σ is in ``Prepared.noise``."""
+    from .problems import lqr
+    from .spec import ResultPolicy
+
+    spec = loaded.spec
+    if policy_file is not None:
+        policy = ResultPolicy(kind="result", path=str(policy_file))
+        try:
+            run = spec.model_copy(update={"policy": policy})
+            K = lqr.prepare(run, model, None)
+            std = lqr.result_std(policy, model, None)
+        except SpecError as exc:  # about the file given on the command line, not the spec
+            messages = list(dict.fromkeys(i.message for i in exc.issues))
+            raise SpecError([Issue(("--policy",), m) for m in messages],
+                            lines=[f"--policy {policy_file}: {m}" for m in messages]) from None
+        return Prepared(loaded, model, K, f"file:{policy_file}", std)
+    if spec.policy is None:
+        raise SpecError([Issue((), "simulating an lqr problem needs a linear policy: give "
+                                   "--policy RESULT.json (a result of `rlcli solve`) or "
+                                   "policy: {kind: linear, K: [[...]]} in the spec")])
+    K = lqr.prepare(spec, model, loaded.directory)
+    return Prepared(loaded, model, K, f"spec:{spec.policy.kind}",
+                    lqr.result_std(spec.policy, model, loaded.directory))
 
 
 def solve(
@@ -427,7 +453,7 @@ def simulate(
     seed: int | None = None,
     overrides: list[str] | None = None,
     record_episode: bool = False,
-) -> Simulation:
+) -> Simulation | LQSimulation:
     """Roll out a policy and compare the mean return with the exact V^π(x0).
 
     Args:
@@ -438,7 +464,9 @@ def simulate(
         record_episode: also record one episode step by step (for ``--render``).
 
     Returns:
-        A frozen ``rlcli.simulate.Simulation`` (``to_json()``, ``write(path)``).
+        A frozen ``rlcli.simulate.Simulation`` (``to_json()``, ``write(path)``); on an lqr
+        problem a ``rlcli.simulate.LQSimulation`` (the policy: ``--policy``'s gain and σ, else
+        the spec's linear policy).
 
     Raises:
         SpecError: invalid input, including a bad policy file (exit code 2).
@@ -449,7 +477,19 @@ def simulate(
     check_counts(episodes, max_steps)
     loaded = spec if isinstance(spec, Loaded) else load(spec, overrides=overrides, seed=seed)
     prepared = prepare(loaded, simulating=True, policy_file=policy)
-    assert isinstance(prepared.model, FiniteMDP) and prepared.policy is not None
+    assert prepared.policy is not None
+    if isinstance(prepared.model, LQModel):
+        if record_episode:
+            raise SpecError([Issue((), "--render draws episodes of finite MDPs; an lqr "
+                                       "simulation reports its costs (and `rlcli solve` the "
+                                       "trajectory of the forward pass)")])
+        from .simulate import simulate_lq
+
+        assert prepared.noise is not None
+        return simulate_lq(loaded.spec, prepared.model, prepared.policy, prepared.noise,
+                           prepared.policy_source or "", episodes=episodes,
+                           max_steps=max_steps)
+    assert isinstance(prepared.model, FiniteMDP)
     return run(
         loaded.spec,
         prepared.model,

@@ -1,4 +1,6 @@
-"""Monte Carlo rollouts of a policy, checked against its exact value (``rlcli simulate``).
+"""Monte Carlo rollouts of a policy, checked against its exact value (``rlcli simulate``): a
+finite MDP's π(u | x) against V^π(x0), or (``LQSimulation``) an lqr problem's linear policy —
+deterministic or Gaussian — against its exact expected cost over the same stages.
 
 Many episodes of π(u | x) are run in parallel on the model's own dynamics (``rlcli.sampler``,
 with outcome rewards where the spec has them), and their returns are summarized with a 95%
@@ -33,11 +35,12 @@ import numpy as np
 
 from . import __version__
 from .defaults import EPISODES, MAX_STEPS
-from .errors import Issue, SpecError
-from .models import FiniteMDP
+from .envs import LQEnv
+from .errors import Issue, SolverError, SpecError
+from .models import FiniteMDP, LQModel
 from .result import atomic_write, json_lines
 from .sampler import Episodes, Sampler, rollout, sample_initial, sample_rows
-from .solvers.evaluation import policy_values
+from .solvers.evaluation import linear_policy_cost, policy_values
 
 if TYPE_CHECKING:
     from .spec import RunSpec
@@ -285,3 +288,104 @@ def play_episode(
     else:
         end = "truncated"
     return Episode(start, tuple(steps), G, total, end)
+
+
+@dataclass(frozen=True, eq=False)
+class LQSimulation:
+    """``rlcli simulate`` on an lqr problem: episodes of u = −Kx (+ σ⊙z for a Gaussian policy)
+    on x_{k+1} = A_kx_k + B_ku_k + w_k, their discounted costs beside the exact expected cost.
+
+    Attributes:
+        spec, model: the validated spec and its LQ model. gain: K, (m, n) or per stage
+            (N, m, n). std: σ of the input noise (0 for a deterministic policy), (m,).
+        policy_source: ``file:PATH`` or ``spec:KIND``. episodes, max_steps: as asked;
+            steps: the stages simulated (the horizon N, or ``max_steps`` if fewer or infinite).
+        costs: each episode's discounted cost (with γ^N ½x_NᵀQ_Nx_N at the horizon).
+        final_states: x_T of each episode, (episodes, n). exact_cost: the expected cost of the
+            same ``steps`` stages (``rlcli.solvers.evaluation.linear_policy_cost``).
+    """
+
+    spec: RunSpec
+    model: LQModel
+    gain: np.ndarray
+    std: np.ndarray
+    policy_source: str
+    episodes: int
+    max_steps: int
+    steps: int
+    costs: np.ndarray
+    final_states: np.ndarray
+    exact_cost: float
+    wall_time_s: float
+
+    @property
+    def seed(self) -> int:
+        return self.spec.seed
+
+    def cost_estimate(self) -> tuple[float, list[float] | None]:
+        """Mean discounted cost and its 95% confidence interval."""
+        return confidence_interval(self.costs)
+
+    def to_dict(self) -> dict[str, Any]:
+        m = self.model
+        mean, ci = self.cost_estimate()
+        return {
+            "rlcli_version": __version__,
+            "name": self.spec.name,
+            "problem": self.spec.problem.kind,
+            "policy_source": self.policy_source,
+            "seed": self.seed,
+            "episodes": self.episodes,
+            "max_steps": self.max_steps,
+            "discount": m.discount,
+            "horizon": "infinite" if m.horizon is None else m.horizon,
+            "steps": self.steps,
+            ("gains" if self.gain.ndim == 3 else "gain"): self.gain.tolist(),
+            "std": self.std.tolist(),
+            "mean_cost": mean,
+            "cost_ci95": ci,
+            "exact_cost": self.exact_cost,
+            "mean_final_state": self.final_states.mean(axis=0).tolist(),
+            "wall_time_s": round(self.wall_time_s, 6),
+        }
+
+    def to_json(self) -> str:
+        return json_lines(self.to_dict())
+
+    def write(self, path: str | Path) -> Path:
+        path = Path(path)
+        atomic_write(path, (self.to_json() + "\n").encode("utf-8"))
+        return path
+
+
+def simulate_lq(spec: RunSpec, model: LQModel, K: np.ndarray, std: np.ndarray,
+                policy_source: str, *, episodes: int = EPISODES,
+                max_steps: int = MAX_STEPS) -> LQSimulation:
+    """Roll out u = −K_kx_k + σ⊙z_k on ``model`` in parallel episodes (the noise w_k ~ N(0, W)
+    and z_k ~ N(0, I) from the spec's seed) and compute the exact expected cost of the same
+    stages. An episode whose cost overflows (an unstable closed loop) is an error."""
+    start = time.perf_counter()
+    rng = np.random.default_rng(np.random.SeedSequence(spec.seed).spawn(2)[0])
+    steps = max_steps if model.horizon is None else min(max_steps, model.horizon)
+    noise = LQEnv.of(model).noise
+    x = np.tile(model.x0, (episodes, 1))
+    cost = np.zeros(episodes)
+    with np.errstate(all="ignore"):
+        for k in range(steps):
+            A, B, Q, R = model.stage(k)
+            u = -x @ (K[k] if K.ndim == 3 else K).T
+            if std.any():
+                u += std * rng.standard_normal(u.shape)
+            stage = np.einsum("bi,ij,bj->b", x, Q, x) + np.einsum("bi,ij,bj->b", u, R, u)
+            cost += model.discount**k * 0.5 * stage
+            x = x @ A.T + u @ B.T
+            if noise is not None:
+                x += rng.standard_normal(x.shape) @ noise.T
+        if model.horizon is not None and steps == model.horizon:
+            cost += model.discount**steps * 0.5 * np.einsum("bi,ij,bj->b", x, model.QN, x)
+    exact = linear_policy_cost(model, K, std, steps)
+    if not (np.isfinite(cost).all() and np.isfinite(exact)):
+        raise SolverError(f"the cost diverges: {steps} steps of this policy overflow (an "
+                          "unstable closed loop); use a stabilizing gain or fewer --max-steps")
+    return LQSimulation(spec, model, K, std, policy_source, episodes, max_steps, steps, cost, x,
+                        exact, time.perf_counter() - start)

@@ -18,6 +18,7 @@ from scipy import stats
 from typer.testing import CliRunner
 
 import rlcli
+from rlcli import api
 from rlcli.api import simulate
 from rlcli.cli import app
 from rlcli.simulate import Z95, confidence_interval
@@ -534,12 +535,67 @@ def test_discount_1_error_points_at_the_policy_file(runner: CliRunner, tmp_path:
     assert err.startswith(f"--policy {walls}: policy: discount 1"), err
 
 
-def test_lqr_is_refused_with_a_pointer_to_solve(runner: CliRunner, tmp_path: Path) -> None:
+def test_lqr_without_a_policy_asks_for_one(runner: CliRunner, tmp_path: Path) -> None:
     spec = tmp_path / "lqr.yaml"
     spec.write_text("problem: {kind: lqr, A: [[1.0]], B: [[1.0]], Q: [[1.0]], R: [[1.0]], "
                     "x0: [1.0], horizon: 5}\n", encoding="utf-8")
     err = refused(runner, tmp_path, spec)
-    assert "problem.kind: simulate rolls out finite MDPs" in err, err
+    assert "simulating an lqr problem needs a linear policy" in err, err
+    err = refused(runner, tmp_path, spec, "--render", "--set", "policy={kind: linear, K: [[0.5]]}")
+    assert "--render draws episodes of finite MDPs" in err, err
+
+
+LQ_STOCHASTIC = {"problem": {"kind": "lqr", "A": [[1.0, 0.1], [0.0, 1.0]], "B": [[0.005], [0.1]],
+                             "Q": [[1.0, 0.0], [0.0, 1.0]], "R": [[0.1]], "x0": [1.0, 0.0],
+                             "W": [[0.0001, 0.0], [0.0, 0.01]], "horizon": "infinite"},
+                 "policy": {"kind": "linear", "K": [[1.0, 2.0]]}}
+
+
+def test_lqr_simulation_agrees_with_the_exact_cost() -> None:
+    """The exact expected cost of 200 stages of u = −Kx with W ≠ 0 is the moment recursion
+    (rlcli.solvers.evaluation.linear_policy_cost); over the stages the cost of the deterministic
+    part from x0 must also equal ½x0ᵀP_0x0 of the Lyapunov recursion (3.80) run for 200 stages,
+    an independent computation, plus the noise term."""
+    from rlcli.api import build_model, load
+    from rlcli.solvers import lq_kernels as lq
+
+    sims = [api.simulate(LQ_STOCHASTIC, episodes=4000, max_steps=200, seed=s).to_dict()
+            for s in range(5)]
+    exact = sims[0]["exact_cost"]
+    covered = [lo <= exact <= hi for lo, hi in (d["cost_ci95"] for d in sims)]
+    assert sum(covered) >= 4  # 95% intervals: all five cover with probability 0.98
+    model = build_model(load({**LQ_STOCHASTIC, "problem": {**LQ_STOCHASTIC["problem"],
+                                                           "W": [[0.0, 0.0], [0.0, 0.0]],
+                                                           "horizon": 200}}))
+    P = lq.evaluation_recursion(model, np.array([[1.0, 2.0]]))
+    noiseless = api.simulate({**LQ_STOCHASTIC, "problem": {**LQ_STOCHASTIC["problem"],
+                                                           "W": [[0.0, 0.0], [0.0, 0.0]]}},
+                             episodes=1, max_steps=200).to_dict()
+    # 200 stages of a finite horizon add ½x_200ᵀQ_N x_200 with Q_N = 0 by default
+    assert noiseless["exact_cost"] == pytest.approx(0.5 * float(model.x0 @ P[0] @ model.x0),
+                                                    rel=1e-12)
+    assert noiseless["mean_cost"] == pytest.approx(noiseless["exact_cost"], rel=1e-12)
+
+
+def test_a_learned_gaussian_policy_simulates_with_its_noise(tmp_path: Path) -> None:
+    learned = rlcli.solve({"problem": LQ_STOCHASTIC["problem"], "seed": 2,
+                           "solver": {"algorithm": "reinforce", "episodes": 128, "batch": 32,
+                                      "max_steps": 50}})
+    path = learned.write(tmp_path / "pg.json")
+    sim = api.simulate({"problem": LQ_STOCHASTIC["problem"]}, policy=path, episodes=2000,
+                       max_steps=50).to_dict()
+    assert sim["policy_source"] == f"file:{path}" and sim["gain"] == learned.to_dict()["gain"]
+    assert sim["std"] == learned.to_dict()["std"] and min(sim["std"]) > 0
+    # the same 50 stages are the learner's objective: J_T = −(expected cost), exactly
+    from rlcli.solvers.gradient.exact import gaussian_objective
+    from rlcli.solvers.gradient.policies import LinearGaussian
+
+    model = api.build_model(api.load({"problem": LQ_STOCHASTIC["problem"]}))
+    theta = np.concatenate([np.ravel(sim["gain"]), np.log(sim["std"])])
+    J = gaussian_objective(model, LinearGaussian(2, 1, np.array(sim["std"]), True), theta, 50)
+    assert sim["exact_cost"] == pytest.approx(-J.objective, rel=1e-12)
+    lo, hi = sim["cost_ci95"]
+    assert lo - 0.05 * abs(hi - lo) <= sim["exact_cost"] <= hi + 0.05 * abs(hi - lo)
 
 
 def test_invalid_spec_is_reported_located(runner: CliRunner, tmp_path: Path) -> None:

@@ -443,7 +443,7 @@ def prepare(spec: Any, model: LQModel, directory: Path | None = None) -> np.ndar
     elif policy is not None:
         where = ("policy", "K") if isinstance(policy, LinearPolicy) else ("policy", "path")
         data = policy.K if isinstance(policy, LinearPolicy) else \
-            gain_from_result(policy, directory)
+            gain_from_result(policy, directory)[0]
         K = read_matrix(data, where, issues, stages=True, what="gain matrix")
         if K is not None:
             check_horizon(K, where, "K", model.horizon, issues)
@@ -465,6 +465,23 @@ def prepare(spec: Any, model: LQModel, directory: Path | None = None) -> np.ndar
         ensure_fits(5 * 8 * (steps + 1) * (n + m),
                     f"a forward pass of trajectory_steps = {steps} stages")
     return K
+
+
+def result_std(policy: Any, model: LQModel, directory: Path | None) -> np.ndarray:
+    """σ of the Gaussian policy a result holds (``std``, one per input), or zeros: the input noise
+    ``rlcli simulate`` adds to u = −Kx."""
+    std = gain_from_result(policy, directory)[1] if isinstance(policy, ResultPolicy) else None
+    sigma = np.zeros(model.n_inputs)
+    if std is None:
+        return sigma
+    try:
+        sigma = np.asarray(std, float).reshape(model.n_inputs)
+    except (TypeError, ValueError):
+        sigma = np.full(model.n_inputs, -1.0)
+    if not (np.isfinite(sigma).all() and (sigma >= 0).all()):
+        raise SpecError([Issue(("policy", "path"), f"its 'std' is not {model.n_inputs} "
+                                                    "numbers ≥ 0 (one per input)")])
+    return sigma
 
 
 def check_stable(model: LQModel, K: np.ndarray, issues: IssueList,

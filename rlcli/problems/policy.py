@@ -134,17 +134,18 @@ def _from_result(
     return table
 
 
-def gain_from_result(policy: ResultPolicy, spec_dir: Path | None) -> list[Any]:
-    """The gain K of a linear policy in a result JSON written by ``rlcli solve`` on an lqr problem
-    (its ``gain``, or the per-stage ``gains`` of a finite horizon), as nested lists for the lqr
-    builder's checks; problems with the file are issues at ``policy.path``."""
+def gain_from_result(policy: ResultPolicy, spec_dir: Path | None) -> tuple[list[Any], Any]:
+    """The linear policy in a result JSON written by ``rlcli solve`` on an lqr problem: its gain
+    K (``gain``, or the per-stage ``gains`` of a finite horizon) as nested lists for the lqr
+    builder's checks, and the ``std`` σ of a Gaussian policy (None for u = −Kx); problems with
+    the file are issues at ``policy.path``."""
     data = _read_result(policy, spec_dir)
     gain = data.get("gain", data.get("gains"))
     if not isinstance(gain, list):
         raise SpecError([Issue(("policy", "path"),
                                f"{str(_resolve(policy, spec_dir))!r} holds no linear policy (no "
                                "'gain'): it is not the result of an lqr problem")])
-    return gain
+    return gain, data.get("std")
 
 
 def _resolve(policy: ResultPolicy, spec_dir: Path | None) -> Path:

@@ -18,7 +18,7 @@ from rich.text import Text
 
 if TYPE_CHECKING:
     from ..models import FiniteMDP
-    from ..simulate import Episode, Simulation
+    from ..simulate import Episode, LQSimulation, Simulation
 
 MAX_DRAWN_STEPS = 200  # a longer episode is drawn up to here; the JSON holds every step
 _TILE_NAMES = {"G": "goal", "H": "hole", "W": "wall", "S": "start", "F": "free", "C": "cliff"}
@@ -28,7 +28,12 @@ def _num(v: float) -> str:
     return f"{v:.6g}"
 
 
-def render(sim: Simulation, console: Console) -> None:
+def render(sim: Simulation | LQSimulation, console: Console) -> None:
+    from ..simulate import LQSimulation
+
+    if isinstance(sim, LQSimulation):
+        render_lq(sim, console)
+        return
     console.print(header(sim))
     console.print(estimates(sim))
     ends = endings(sim)
@@ -204,3 +209,25 @@ def _tictactoe_panels(model: FiniteMDP, episode: Episode, shown: Any) -> list[Pa
     if not shown:
         panels.append(Panel(picture(X[episode.start], None), title="start", expand=False))
     return panels
+
+
+def render_lq(sim: LQSimulation, console: Console) -> None:
+    """An lqr simulation: the policy, and the mean cost with its interval beside the exact one."""
+    m = sim.model
+    info = Text()
+    info.append(f"lqr: {m.n_states}-dimensional state × {m.n_inputs}-dimensional input, "
+                f"γ = {m.discount:g}, horizon {'infinite' if m.horizon is None else m.horizon}\n")
+    info.append("policy: ", style="bold")
+    noisy = f", σ = {', '.join(_num(s) for s in sim.std)}" if sim.std.any() else ""
+    info.append(f"{sim.policy_source} (u = −Kx{noisy})\n")
+    info.append(f"{sim.episodes} episodes of {sim.steps} steps, seed {sim.seed}")
+    info.append(f"  ({sim.wall_time_s:.3g} s)", style="dim")
+    console.print(Panel(info, title=sim.spec.name or "lqr", title_align="left", expand=False))
+    mean, ci = sim.cost_estimate()
+    table = Table(title="costs", title_justify="left")
+    for column in ("", "estimate", "95% CI", "exact"):
+        table.add_column(column, justify="left" if not column else "right")
+    interval = "—" if ci is None else f"[{_num(ci[0])}, {_num(ci[1])}]"
+    table.add_row(f"discounted cost of {sim.steps} steps", _num(mean), interval,
+                  _num(sim.exact_cost))
+    console.print(table)

@@ -106,3 +106,35 @@ def linear_policy_values(model: LQModel, K: np.ndarray) -> tuple[np.ndarray, flo
     if model.horizon is None:
         return lq.lyapunov(model, K)
     return lq.evaluation_recursion(model, K), 0.0
+
+
+def second_moments(model: LQModel, K: np.ndarray, S: np.ndarray, steps: int) -> np.ndarray:
+    """Σ_k = E[x_kx_kᵀ] for k = 0..steps under u_k = −K_kx_k + ε_k, ε_k ~ N(0, S), from x0:
+    Σ_0 = x0x0ᵀ, Σ_{k+1} = (A_k − B_kK_k)Σ_k(A_k − B_kK_k)ᵀ + B_kSB_kᵀ + W (the recursion behind
+    the Lyapunov equation (3.80)). K is (m, n) or per stage (N, m, n). Returns (steps+1, n, n)."""
+    n = model.n_states
+    Sig = np.empty((steps + 1, n, n))
+    Sig[0] = np.outer(model.x0, model.x0)
+    with np.errstate(all="ignore"):  # an unstable loop overflows; the caller sees the inf
+        for k in range(steps):
+            A, B, _, _ = model.stage(k)
+            Acl = A - B @ (K[k] if K.ndim == 3 else K)
+            Sig[k + 1] = Acl @ Sig[k] @ Acl.T + B @ S @ B.T + model.W
+    return Sig
+
+
+def linear_policy_cost(model: LQModel, K: np.ndarray, sigma: np.ndarray, steps: int) -> float:
+    """The exact expected cost E Σ_{k<T} γ^k ½(x_kᵀQ_kx_k + u_kᵀR_ku_k) of T = ``steps`` stages of
+    u_k = −K_kx_k + σ⊙z_k from x0, plus γ^N ½x_NᵀQ_Nx_N when T is the model's horizon N."""
+    S = np.diag(np.asarray(sigma, float) ** 2)
+    Sig = second_moments(model, K, S, steps)
+    total = 0.0
+    with np.errstate(all="ignore"):
+        for k in range(steps):
+            _, _, Q, R = model.stage(k)
+            Kk = K[k] if K.ndim == 3 else K
+            total += model.discount**k * 0.5 * float(
+                np.sum((Q + Kk.T @ R @ Kk) * Sig[k]) + np.sum(R * S))
+        if model.horizon is not None and steps == model.horizon:
+            total += model.discount**steps * 0.5 * float(np.sum(model.QN * Sig[steps]))
+    return total

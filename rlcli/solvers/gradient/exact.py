@@ -28,6 +28,7 @@ import numpy as np
 
 from ...errors import SolverError
 from ...models import CSR, FiniteMDP, LQModel
+from ..evaluation import second_moments
 from ..kernels import Bellman, solve_linear
 from .policies import LinearGaussian, Softmax
 
@@ -74,17 +75,12 @@ def linear_objective(model: LQModel, K: np.ndarray, steps: int) -> Exact:
 
 def _lq_objective(model: LQModel, K: np.ndarray, sigma: np.ndarray, steps: int,
                   with_std: bool) -> Exact:
-    A, B, Q, R, W, g = model.A, model.B, model.Q, model.R, model.W, model.discount
+    A, B, Q, R, g = model.A, model.B, model.Q, model.R, model.discount
     S = np.diag(sigma**2)
     Acl = A - B @ K
     M = Q + K.T @ R @ K
-    N0 = B @ S @ B.T + W
-    n = model.n_states
-    Sig = np.empty((steps, n, n))
-    Sig[0] = np.outer(model.x0, model.x0)
+    Sig = second_moments(model, K, S, steps - 1)
     with np.errstate(all="ignore"):
-        for k in range(steps - 1):
-            Sig[k + 1] = Acl @ Sig[k] @ Acl.T + N0
         weights = g ** np.arange(steps)
         cost = 0.5 * float(weights @ (np.einsum("ij,kij->k", M, Sig) + np.trace(R @ S)))
         Lam = 0.5 * weights[-1] * M
