@@ -135,7 +135,10 @@ class Algorithm:
 def gradient_learner(name: str, config: type[GradientConfig], algorithm: Algorithm,
                      summary: str, families: frozenset[str],
                      check: Callable[[Model, Any, Any], None] | None = None) -> SolverEntry:
-    """The registry entry of a policy-gradient solver (infinite-horizon problems)."""
+    """The registry entry of a policy-gradient solver (infinite-horizon problems). γ = 1 models
+    where some policy never terminates are accepted, as for the tabular learners: a softmax
+    policy gives every input positive probability, so it terminates wherever any policy can,
+    and its episodes end at the time limit meanwhile."""
 
     def solve(model: Model, settings: GradientConfig, task: Task) -> Solution:
         return learn(model, settings, task, algorithm)
@@ -146,7 +149,8 @@ def gradient_learner(name: str, config: type[GradientConfig], algorithm: Algorit
             check(model, settings, directory)
 
     return SolverEntry(name=name, config=config, solve=solve, families=families,
-                       horizons=INFINITE, episodic=True, summary=summary, check=checks)
+                       horizons=INFINITE, episodic=True, negative_models=True, summary=summary,
+                       check=checks)
 
 
 # --- the actor ---------------------------------------------------------------------------------
