@@ -13,7 +13,7 @@
    parallel rollouts of 100 steps: environment steps per second, the median of several runs.
 
 Needs the ``bench`` extra and Stable-Baselines3 (CPU torch):
-    pip install -e ".[bench]" stable-baselines3
+    pip install torch==2.13.0 -e ".[bench]"   # SB3 needs torch; a CPU wheel is enough
     python benchmarks/pg_scale.py [--steps 1000000] [--seeds 0 1 2] [--no-sb3]
 """
 

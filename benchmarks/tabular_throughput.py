@@ -44,7 +44,8 @@ def gymnasium_loop(steps: int, seed: int = 0) -> None:
     """What a user writes: ε-greedy Q-learning over ``env.step``, updates in numpy."""
     import gymnasium as gym
 
-    env = gym.make("FrozenLake-v1", map_name="8x8")  # slippery, TimeLimit 200
+    # slippery; FrozenLake-v1 keeps its 4×4 limit of 100 steps unless told (FrozenLake8x8-v1: 200)
+    env = gym.make("FrozenLake-v1", map_name="8x8", max_episode_steps=TIME_LIMIT)
     rng = np.random.default_rng(seed)
     Q = np.zeros((env.observation_space.n, env.action_space.n))
     x, _ = env.reset(seed=seed)
