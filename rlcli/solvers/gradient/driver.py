@@ -27,6 +27,7 @@ from ...envs import Env, environment
 from ...errors import Issue, SolverError, SpecError
 from ...linear_systems import eigen_pairs, spectral_radius
 from ...models import FiniteMDP, LQModel, Model
+from ...problems import ensure_fits
 from ...schedules import value as schedule_value
 from .. import lq_kernels as lq
 from ..base import INFINITE, Solution, SolverEntry, Task
@@ -241,6 +242,7 @@ def learn(model: Model, config: GradientConfig, task: Task, algorithm: Algorithm
     if isinstance(model, FiniteMDP):
         ensure_episodes_start(model)
     actor_fits(model, config)
+    _ensure_batches_fit(model, config)
     policy, theta0, exact = _policy(model, config)
     by_steps, total = config.budget()
     assert isinstance(model, FiniteMDP | LQModel)
@@ -272,6 +274,16 @@ def learn(model: Model, config: GradientConfig, task: Task, algorithm: Algorithm
                 if task.progress and row["objective"] is not None:
                     task.progress(agent.updates, optimum.objective - row["objective"])
     return _solution(ctx, agents, trace, stopped, task, optimum)
+
+
+def _ensure_batches_fit(model: Model, config: GradientConfig) -> None:
+    """A batch holds (max_steps, batch) arrays of states, inputs, next states, rewards,
+    log-probabilities and flags, and the returns or advantages computed from them: refuse,
+    before allocating, one that would not fit in memory."""
+    n, m = (model.n_states, model.n_inputs) if isinstance(model, LQModel) else (1, 1)
+    cells = config.max_steps * config.batch
+    ensure_fits(2 * 8 * cells * (2 * n + m + 4),
+                f"batches of {config.batch} episodes of up to {config.max_steps} steps")
 
 
 def _update(ctx: Context, agent: Agent, algorithm: Algorithm) -> dict[str, Any]:
