@@ -54,6 +54,15 @@ class Config(GradientConfig):
     normalize_advantages: bool = Field(True, description="Â to mean 0, std 1 per batch.")
 
 
+def surrogate_weights(ratio: np.ndarray, advantages: np.ndarray, clip: float) -> np.ndarray:
+    """w with ∇_θ L = Σ_k w_k ∇_θ ln π_θ(u_k | x_k) for L = Σ_k min(l_kÂ_k, clip(l_k, ε)Â_k)
+    (3.173): since ∇l = l∇ ln π, w_k = l_kÂ_k where the unclipped term is the minimum, and 0
+    where the min takes the clipped term, which is constant in θ — l beyond 1 ± ε on the side
+    that the advantage favours."""
+    cut = (np.abs(ratio - 1.0) > clip) & ((advantages > 0) == (ratio > 1.0))
+    return np.where(cut, 0.0, ratio * advantages)
+
+
 def setup(ctx: Context, agent: Agent) -> None:
     agent.critic = ctx.new_critic()
     agent.critic_optimizer = ctx.new_optimizer()
@@ -81,11 +90,9 @@ def improve(ctx: Context, agent: Agent, batch: Batch) -> Improvement:
         for start in range(0, n, size):
             mb = order[start:start + size]
             ratio = np.exp(policy.log_prob(policy.dist(agent.theta), x[mb], u[mb]) - old[mb])
-            outside = np.abs(ratio - 1.0) > config.clip
-            # the min of (3.173) takes the clipped term — and no gradient — where it is smaller
-            cut = outside & ((A[mb] > 0) == (ratio > 1.0))
-            clipped += float(outside.sum())
-            g = policy.score(agent.theta, x[mb], u[mb], np.where(cut, 0.0, ratio * A[mb]))
+            clipped += float((np.abs(ratio - 1.0) > config.clip).sum())
+            g = policy.score(agent.theta, x[mb], u[mb],
+                             surrogate_weights(ratio, A[mb], config.clip))
             if config.entropy_coef:
                 g = g + config.entropy_coef * policy.entropy_gradient(
                     agent.theta, x[mb], np.ones(len(mb)))
