@@ -538,8 +538,7 @@ def test_ppo_clipped_samples_contribute_nothing() -> None:
         old[k, e] = logpi - log_ratio
         edited = dataclasses.replace(batch, logp=old)
         a = dataclasses.replace(agent, theta=agent.theta.copy(), actor=ctx.new_optimizer(),
-                                critic=TableCritic(w0.copy()) if w0 is not None else None,
-                                critic_optimizer=ctx.new_optimizer())
+                                critic=TableCritic(w0.copy()) if w0 is not None else None)
         ppo.improve(ctx, a, edited)
         return (a.theta - agent.theta) / 1e-3, edited
 

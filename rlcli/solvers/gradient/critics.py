@@ -3,8 +3,7 @@
 the value of every linear policy there exactly (reference (3.80)).
 
 ``fit`` is the regression of Algorithms 4–5 (line 12 / 11): w moves a fraction ``rate`` of the
-way to the least-squares fit of the batch's targets (rate 1: the fit itself). ``gradient`` is
-∇_w of ½·mean (V_φ(x) − target)², for critics trained by gradient steps (PPO's value loss).
+way to the least-squares fit of the batch's targets (rate 1: the fit itself).
 """
 
 from __future__ import annotations
@@ -44,9 +43,6 @@ class TableCritic:
         mean = np.bincount(x, weights=targets, minlength=n)[seen] / count[seen]
         self.w[seen] += rate * (mean - self.w[seen])
 
-    def gradient(self, x: np.ndarray, targets: np.ndarray) -> np.ndarray:
-        return np.bincount(x, weights=self.w[x] - targets, minlength=len(self.w)) / max(len(x), 1)
-
 
 @dataclass
 class QuadraticCritic:
@@ -65,10 +61,6 @@ class QuadraticCritic:
     def fit(self, x: np.ndarray, targets: np.ndarray, rate: float) -> None:
         fitted = np.linalg.lstsq(quadratic_features(x), targets, rcond=None)[0]
         self.w += rate * (fitted - self.w)
-
-    def gradient(self, x: np.ndarray, targets: np.ndarray) -> np.ndarray:
-        phi = quadratic_features(x)
-        return phi.T @ (phi @ self.w - targets) / max(len(x), 1)
 
 
 Critic = TableCritic | QuadraticCritic

@@ -42,6 +42,11 @@ from .policies import LinearGaussian, Policy, Softmax
 from .rollouts import Act, Batch, collect
 from .settings import Adam, GaussianActor, GradientConfig, LinearActor, SoftmaxActor
 
+# An lqr batch with a |cost| or |state| above these has diverged (x⁴ summed over 10^6 samples
+# stays finite, as do the squares of the costs).
+STATE_LIMIT = 1e60
+COST_LIMIT = 1e120
+
 # The trace keeps a row per update up to this many rows; beyond, every other row is dropped and
 # the spacing doubles (so a long run keeps between TRACE_ROWS/2 and TRACE_ROWS rows, evenly
 # spaced). The learning curve keeps every update.
@@ -56,7 +61,6 @@ class Agent:
     theta: np.ndarray
     actor: Ascent
     critic: Critic | None = None
-    critic_optimizer: Ascent | None = None
     behavior: np.ndarray | None = None  # a fixed behaviour policy β(u | x), off-policy
     baseline: float = 0.0  # the running mean of returns (``baseline: mean``)
     baseline_count: int = 0
@@ -319,9 +323,12 @@ def _update(ctx: Context, agent: Agent, algorithm: Algorithm) -> dict[str, Any]:
 
 def _ensure_bounded(ctx: Context, agent: Agent, batch: Batch) -> None:
     """An unstable closed loop makes an lqr episode's cost overflow: say so, with the loop's
-    spectral radius, instead of learning from infinities."""
-    if np.isfinite(batch.r).all() and np.isfinite(batch.x_next).all():
-        return
+    spectral radius, instead of learning from infinities. "Overflow" includes states and costs
+    so large that the learners' quadratic features (x_i x_j, and their products in the critics'
+    least squares) would overflow: a finite batch of 10^160-sized costs is no better."""
+    with np.errstate(invalid="ignore"):
+        if (np.abs(batch.r) <= COST_LIMIT).all() and (np.abs(batch.x_next) <= STATE_LIMIT).all():
+            return
     assert isinstance(ctx.model, LQModel) and isinstance(ctx.policy, LinearGaussian)
     K = ctx.policy.gain(agent.theta)
     rho, _ = spectral_radius(ctx.model.A - ctx.model.B @ K)

@@ -9,9 +9,12 @@ Per batch D sampled from π_old = π_θ:
 2. ``epochs`` passes over the batch in shuffled minibatches of ``minibatch`` steps, each one
    ascent step on the clipped surrogate (3.173) L = mean min(l_kÂ_k, clip(l_k, ε)Â_k), with the
    likelihood ratio l_k = π_θ(u_k | x_k)/π_old(u_k | x_k) (3.174) and clip (3.175), plus
-   ``entropy_coef``·mean H(π_θ(· | x_k)); and one descent step of the critic on
-   ``value_coef``·½·mean (V_φ(x_k) − R_k(λ))² — the gradient that critic's parameters get from
-   PPO's combined loss, with the actor's optimizer and step size.
+   ``entropy_coef``·mean H(π_θ(· | x_k)).
+3. The critic is fit by regression on the λ-returns (Algorithm 5, line 11), moving
+   ``critic_rate`` of the way to the batch's least-squares fit. The actor and the critic have
+   separate parameters, so a value-loss coefficient — which weighs the two losses of a shared
+   network — would only rescale the critic's gradient, and under Adam not even that (measured:
+   0.5 and 5 gave identical runs); the regression of line 11 replaces it.
 
 ∇L = mean l_kÂ_k∇ ln π_θ where a sample is not clipped away, 0 where it is; at θ = θ_old every
 l_k = 1 and ∇L is the plain policy gradient with advantages Â (which the trace scores against
@@ -31,10 +34,10 @@ from ...spec import Real
 from ..base import FINITE, LQ
 from .driver import Agent, Algorithm, Context, Improvement, gradient_learner
 from .rollouts import Batch, gae
-from .settings import GradientConfig
+from .settings import CriticRate, GradientConfig
 
 
-class Config(GradientConfig):
+class Config(GradientConfig, CriticRate):
     """PPO-clip (Algorithm 5) with GAE(λ)."""
 
     algorithm: Literal["ppo"]
@@ -45,10 +48,9 @@ class Config(GradientConfig):
     epochs: Annotated[int, Field(ge=1, le=1000, strict=True)] = Field(
         10, description="Passes over each batch.")
     minibatch: Annotated[int, Field(ge=1, strict=True)] = Field(
-        64, description="Steps per ascent step (the batch's steps if fewer).")
-    value_coef: Annotated[Real, Field(ge=0.0)] = Field(
-        0.5, description="Weight of the critic's loss ½(V − R(λ))² (its step size is "
-                         "value_coef × learning_rate under plain ascent).")
+        2048, description="Steps per ascent step (the batch's steps if fewer). Small "
+                          "minibatches cost a Python-level step each: on Frozen Lake 4×4, 64 "
+                          "took 7× longer than one minibatch per epoch and learned less.")
     entropy_coef: Annotated[Real, Field(ge=0.0)] = Field(
         0.0, description="Weight of the entropy bonus H(π(· | x)).")
     normalize_advantages: bool = Field(True, description="Â to mean 0, std 1 per batch.")
@@ -65,13 +67,12 @@ def surrogate_weights(ratio: np.ndarray, advantages: np.ndarray, clip: float) ->
 
 def setup(ctx: Context, agent: Agent) -> None:
     agent.critic = ctx.new_critic()
-    agent.critic_optimizer = ctx.new_optimizer()
 
 
 def improve(ctx: Context, agent: Agent, batch: Batch) -> Improvement:
     config: Config = ctx.config  # type: ignore[assignment]
     critic, policy = agent.critic, ctx.policy
-    assert critic is not None and agent.critic_optimizer is not None
+    assert critic is not None
     k, e = batch.samples()
     A = gae(batch, critic.values(batch.x), critic.values(batch.x_next), ctx.gamma,
             config.gae_lambda)[k, e]
@@ -82,7 +83,6 @@ def improve(ctx: Context, agent: Agent, batch: Batch) -> Improvement:
     n = len(A)
     g0 = policy.score(agent.theta, x, u, A) / max(n, 1)  # ∇L at θ_old: every ratio is 1
     size = min(config.minibatch, n)
-    rate = ctx.learning_rate(agent)
     clipped = 0.0
     for _ in range(config.epochs):
         order = agent.rng.permutation(n)
@@ -97,9 +97,7 @@ def improve(ctx: Context, agent: Agent, batch: Batch) -> Improvement:
                 g = g + config.entropy_coef * policy.entropy_gradient(
                     agent.theta, x[mb], np.ones(len(mb)))
             ctx.step_actor(agent, g / len(mb))
-            value_grad = critic.gradient(x[mb], returns[mb])
-            critic.w = agent.critic_optimizer.step(critic.w, -config.value_coef * value_grad,
-                                                   rate)
+    critic.fit(x, returns, config.critic_rate)
     dist = policy.dist(agent.theta)
     log_ratio = policy.log_prob(dist, x, u) - old
     kl = float(np.mean(np.expm1(log_ratio) - log_ratio)) if n else 0.0

@@ -38,7 +38,10 @@ class GaussianActor(Strict):
                           "loop is allowed: episodes are cut off at max_steps.")
     std: Positive | Vector = Field(
         0.5, description="σ > 0 of each input: fixed, or the start of a learned σ.")
-    learn_std: bool = Field(True, description="Learn ln σ with K (else σ stays `std`).")
+    learn_std: bool = Field(
+        False, description="Learn ln σ with K (default: σ stays `std`). A learned σ shrinks "
+                           "exploration (and biases nothing), but from an unstable start it "
+                           "grows: on the linearized pendulum it reached 21 from K = 0.")
 
 
 class LinearActor(Strict):
@@ -82,7 +85,9 @@ class GradientConfig(EpisodicConfig):
     batch."""
 
     batch: Annotated[int, Field(ge=1, le=100_000, strict=True)] = Field(
-        16, description="Episodes sampled in parallel per update (the batch D of (3.152)).")
+        64, description="Episodes sampled in parallel per update (the batch D of (3.152)). "
+                        "Larger batches cost less per episode (one update each) and give "
+                        "better estimates; smaller ones give more updates per budget.")
     learning_rate: Schedule = Field(
         ConstantSchedule(kind="constant", value=0.05),
         description="Step size α of the actor (3.133): a number or a schedule over the budget.")
