@@ -14,7 +14,7 @@
 
 Needs the ``bench`` extra and Stable-Baselines3 (CPU torch):
     pip install torch==2.13.0 -e ".[bench]"   # SB3 needs torch; a CPU wheel is enough
-    python benchmarks/pg_scale.py [--steps 1000000] [--seeds 0 1 2] [--no-sb3]
+    python benchmarks/pg_scale.py [--steps 500000] [--seeds 0 1 2] [--no-sb3]
 """
 
 from __future__ import annotations
@@ -61,7 +61,7 @@ def lq_rate(repeats: int) -> tuple[float, int]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--steps", type=int, default=1_000_000)
+    parser.add_argument("--steps", type=int, default=500_000)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--no-sb3", action="store_true", help="rlcli only")

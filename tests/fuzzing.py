@@ -73,7 +73,7 @@ CHEAPER = {
                                           ("seeds: 8", "seeds: 2")],
     **{f"learn_frozen_lake_{name}.yaml": [("episodes: 20000", "episodes: 320")]
        for name in ("reinforce", "actor_critic", "ppo", "off_policy_pg")},
-    "learn_frozen_lake_8x8_ppo.yaml": [("steps: 1000000", "steps: 20000")],
+    "learn_frozen_lake_8x8_ppo.yaml": [("steps: 500000", "steps: 20000")],
     "learn_lqr_reinforce.yaml": [("episodes: 40000", "episodes: 256")],
     "learn_lqr_dpg.yaml": [("episodes: 4000", "episodes: 128")],
 }
