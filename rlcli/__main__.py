@@ -1,0 +1,5 @@
+"""``python -m rlcli``: the same command line as the ``rlcli`` script."""
+
+from .cli import main
+
+main()
