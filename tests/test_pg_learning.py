@@ -117,9 +117,9 @@ def test_frozen_lake(name: str) -> None:
 
 # --- Cliff Walking, γ = 0.99 -------------------------------------------------------------------
 #
-# specs/cliff_walking.yaml is undiscounted, which the policy-gradient solvers refuse ("with
-# discount 1 ... only value_iteration certifies its answer"); γ = 0.99 keeps the book's optimal
-# policy (the 13-step path along the cliff edge, V*(start) = −(1 − 0.99¹³)/0.01 = −12.248).
+# specs/cliff_walking.yaml is undiscounted; γ = 0.99 keeps the book's optimal policy (the
+# 13-step path along the cliff edge, V*(start) = −(1 − 0.99¹³)/0.01 = −12.248) and gives every
+# policy a finite value, so that the learned one is always scored.
 #
 # The target (greedy policy optimal in 100% of the 37 reachable states) is NOT met, and not
 # for lack of samples: gradient ascent on the exact gradient (Adam, step 0.1, from the uniform
