@@ -11,8 +11,8 @@ problem:
 solver:
   algorithm: actor_critic
   critic: td                     # or monte_carlo (Algorithm 4 as printed)
-  critic_rate: 0.5
-  episodes: 20000
-  batch: 32
+  critic_rate: 1.0              # a TD critic needs the full fit (0.5 left one seed in 8 at 0.74·V*)
+  episodes: 40000
+  batch: 512
   max_steps: 100
-  learning_rate: 0.1
+  learning_rate: 0.2

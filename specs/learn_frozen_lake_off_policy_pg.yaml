@@ -12,8 +12,9 @@ solver:
   algorithm: off_policy_pg
   behavior: {kind: epsilon_soft, epsilon: 0.2}   # or any policy: kind (uniform, stochastic, ...)
   max_ratio: 10.0
-  baseline: mean
-  episodes: 20000
-  batch: 32
+  baseline: value
+  critic_rate: 1.0
+  episodes: 40000
+  batch: 512
   max_steps: 100
-  learning_rate: 0.1
+  learning_rate: 0.2

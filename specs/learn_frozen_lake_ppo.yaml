@@ -10,11 +10,11 @@ problem:
   discount: 0.99
 solver:
   algorithm: ppo
-  episodes: 20000
-  batch: 32
+  episodes: 40000
+  batch: 512
   max_steps: 100
-  learning_rate: 0.01
+  learning_rate: 0.1
   gae_lambda: 0.95
   clip: 0.2
-  epochs: 4
-  minibatch: 256
+  epochs: 5
+  minibatch: 100000              # one minibatch per epoch

@@ -11,8 +11,8 @@ problem:
 solver:
   algorithm: reinforce           # or actor_critic, off_policy_pg, ppo (--solver)
   baseline: value                # none | mean | value
-  episodes: 20000                # per seed
-  batch: 32                      # episodes per update
+  episodes: 40000                # per seed
+  batch: 512                      # episodes per update
   max_steps: 100                 # Gymnasium's time limit
-  learning_rate: 0.1
+  learning_rate: 0.2
   optimizer: adam

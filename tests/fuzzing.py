@@ -71,10 +71,12 @@ CHEAPER = {
     "random_large.yaml": [("states: 1000000", "states: 2000")],
     "learn_frozen_lake_q_learning.yaml": [("episodes: 20000", "episodes: 1000"),
                                           ("seeds: 8", "seeds: 2")],
-    **{f"learn_frozen_lake_{name}.yaml": [("episodes: 20000", "episodes: 320")]
-       for name in ("reinforce", "actor_critic", "ppo", "off_policy_pg")},
-    "learn_frozen_lake_8x8_ppo.yaml": [("steps: 500000", "steps: 20000")],
-    "learn_lqr_reinforce.yaml": [("episodes: 40000", "episodes: 256")],
+    # (PPO's budgets are smaller still: a mutated ``minibatch: 1`` makes every step an update)
+    **{f"learn_frozen_lake_{name}.yaml": [("episodes: 40000", "episodes: 320")]
+       for name in ("reinforce", "actor_critic", "off_policy_pg")},
+    "learn_frozen_lake_ppo.yaml": [("episodes: 40000", "episodes: 64")],
+    "learn_frozen_lake_8x8_ppo.yaml": [("steps: 500000", "steps: 4000")],
+    "learn_lqr_reinforce.yaml": [("episodes: 30000", "episodes: 256")],
     "learn_lqr_dpg.yaml": [("episodes: 4000", "episodes: 128")],
 }
 MEMORY_LIMIT = 4 * 2**30
