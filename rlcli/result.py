@@ -141,6 +141,9 @@ class Result:
         }
         out.update(s.extras)
         out.update(converged=s.converged, message=s.message)
+        if s.stop_reason is not None:  # an anytime solver (a learner) stopped: why
+            out.update(stop_reason=s.stop_reason, **({"interrupted": True}
+                                                     if s.interrupted else {}))
         out["wall_time_s"] = round(self.wall_time_s, 6)
         return out
 

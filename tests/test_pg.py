@@ -170,3 +170,78 @@ def test_human_output_shows_the_exact_diagnostics(tmp_path: Path) -> None:
     done = runner.invoke(app, ["solve", str(lq)], env={"COLUMNS": "100"})
     assert done.exit_code == 0, done.output
     assert "Riccati gain K*" in done.output and "‖K − K*‖/‖K*‖" in done.output
+
+
+def test_dpg_takes_the_linear_actor_and_the_others_the_gaussian() -> None:
+    with pytest.raises(SpecError, match="a gaussian actor does not fit dpg; use linear"):
+        rlcli.solve(integrator("dpg", actor={"kind": "gaussian", "learn_std": True}))
+    with pytest.raises(SpecError, match="a linear actor does not fit ppo on lqr; use gaussian"):
+        rlcli.solve(integrator("ppo", actor={"kind": "linear"}))
+
+
+def test_dpg_writes_a_deterministic_policy(tmp_path: Path) -> None:
+    result = rlcli.solve(integrator("dpg"))
+    d = result.to_dict()
+    assert d["std"] == [0.0] and d["exploration_std"] == [0.3]
+    path = result.write(tmp_path / "dpg.json")
+    sim = simulate(DOUBLE_INTEGRATOR | {"solver": {"algorithm": "riccati"}}, policy=path,
+                   episodes=3, max_steps=60).to_dict()
+    # no noise (W = 0, σ = 0): every episode is the deterministic J_T, exactly
+    assert sim["std"] == [0.0] and sim["cost_ci95"][1] - sim["cost_ci95"][0] < 1e-9
+    from rlcli.solvers.gradient.exact import linear_objective
+
+    model = build_model(load(DOUBLE_INTEGRATOR | {"solver": {"algorithm": "riccati"}}))
+    J = linear_objective(model, np.array(d["gain"]), 60).objective
+    assert sim["exact_cost"] == pytest.approx(-J, rel=1e-12)
+
+
+def test_lq_learner_stopped_says_why() -> None:
+    stop = StopSignal()
+    stop.interrupted = True
+    d = rlcli.solve(integrator("reinforce"), stop=stop).to_dict()
+    assert d["converged"] is False and d["stop_reason"] == "interrupted" and d["interrupted"]
+    assert d["iterations"] == 0 and "error_bound" in d
+
+
+def test_ppo_with_batches_of_terminal_starts() -> None:
+    """p(x0) with most mass on a terminal state: some batches have no steps at all."""
+    spec = {"problem": {"kind": "tabular", "discount": 0.9, "states": ["a", "end"],
+                        "actions": ["go", "stay"], "terminal_states": ["end"],
+                        "initial": {"a": 0.05, "end": 0.95},
+                        "transitions": {"a": {"go": {"end": 1.0}, "stay": {"a": 1.0}}},
+                        "rewards": {"a": {"go": 1.0, "stay": 0.0}}},
+            "solver": {"algorithm": "ppo", "episodes": 40, "batch": 1}}
+    for algorithm in FINITE_ALGORITHMS:
+        d = rlcli.solve({**spec, "solver": {**spec["solver"], "algorithm": algorithm}}).to_dict()
+        assert d["updates"] == 40 and d["policy_value"] is not None
+
+
+def test_a_softmax_starts_from_a_given_policy_or_goes_on_from_a_result(tmp_path: Path) -> None:
+    first = rlcli.solve(frozen("reinforce"))
+    path = first.write(tmp_path / "first.json")
+    resumed = rlcli.solve(frozen("reinforce", actor={"kind": "softmax", "initial": {
+        "kind": "result", "path": str(path)}})).to_dict()
+    # the first update's policy is the first run's final one
+    assert resumed["trace"][0]["objective"] == pytest.approx(first.to_dict()["policy_value"],
+                                                             abs=1e-12)
+    left = rlcli.solve(frozen("reinforce", episodes=32, actor={"kind": "softmax", "initial": {
+        "kind": "deterministic", "actions": {"0": "left"}, "default": "uniform"}})).to_dict()
+    # θ0 = τ ln(0.999·π0 + 0.001·uniform): in state 0, left with 0.999 + 0.001/4
+    mixed = {"0": {"left": 0.99925, "down": 0.00025, "right": 0.00025, "up": 0.00025}}
+    exact = rlcli.solve({**FROZEN, "policy": {"kind": "stochastic", "probabilities": mixed,
+                                              "default": "uniform"},
+                         "solver": {"algorithm": "policy_evaluation"}}).to_dict()
+    p0 = build_model(load(FROZEN | {"solver": {"algorithm": "value_iteration"}})).initial
+    assert left["trace"][0]["objective"] == pytest.approx(float(p0 @ np.array(exact["values"])),
+                                                          abs=1e-12)
+    with pytest.raises(SpecError, match="unknown state '99'"):
+        rlcli.solve(frozen("reinforce", actor={"kind": "softmax", "initial": {
+            "kind": "deterministic", "actions": {"99": "left"}, "default": "uniform"}}))
+
+
+def test_a_behaviour_with_impossible_numbers_is_located() -> None:
+    for behavior, key in (({"kind": "gaussian", "std": [float("inf")]}, "std"),
+                          ({"kind": "gaussian", "K": [[float("nan"), 0.0]]}, "K")):
+        with pytest.raises(SpecError) as info:
+            rlcli.solve(integrator("off_policy_pg", behavior=behavior))
+        assert info.value.issues[0].path == ("solver", "behavior", key)

@@ -66,7 +66,7 @@ def context(problem: dict[str, Any], solver: dict[str, Any]) -> tuple[Context, n
     loaded = load({"problem": problem, "solver": solver})
     model = build_model(loaded)
     config = loaded.spec.solver
-    policy, theta0, exact_fn = driver._policy(model, config)
+    policy, theta0, exact_fn = driver._policy(model, config, None)
     by_steps, total = config.budget()
     assert isinstance(model, FiniteMDP | LQModel)
     ctx = Context(model, environment(model), policy, model.discount, config, exact_fn, total,

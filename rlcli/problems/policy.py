@@ -148,6 +148,30 @@ def gain_from_result(policy: ResultPolicy, spec_dir: Path | None) -> tuple[list[
     return gain, data.get("std")
 
 
+def theta_from_result(policy: ResultPolicy, model: FiniteMDP,
+                      spec_dir: Path | None) -> np.ndarray | None:
+    """The softmax parameters θ (|X|, |U|) of a policy-gradient result for this model — to go on
+    learning from — or None when the result has none (then its policy is read as π)."""
+    data = _read_result(policy, spec_dir)
+    theta = data.get("theta")
+    if theta is None:
+        return None
+    where = ("policy", "path")
+    if data.get("states") != list(model.states) or data.get("actions") != list(model.actions):
+        raise SpecError([Issue(where, "the result's 'theta' is for another problem (its states "
+                                      "or actions differ from this one's)")])
+    try:
+        table = np.array([[np.nan if v is None else _probability(v) for v in row]
+                          for row in theta], float)
+    except (TypeError, ValueError):
+        table = np.zeros((0, 0))
+    if table.shape != (model.n_states, model.n_actions) or \
+            not np.isfinite(table[model.available.T]).all():
+        raise SpecError([Issue(where, f"the result's 'theta' is not a {model.n_states}×"
+                                      f"{model.n_actions} table of numbers")])
+    return np.nan_to_num(table)
+
+
 def _resolve(policy: ResultPolicy, spec_dir: Path | None) -> Path:
     path = Path(policy.path)
     return spec_dir / path if not path.is_absolute() and spec_dir is not None else path

@@ -149,7 +149,7 @@ def gradient_learner(name: str, config: type[GradientConfig], algorithm: Algorit
         return learn(model, settings, task, algorithm)
 
     def checks(model: Model, settings: Any, directory: Any) -> None:
-        actor_fits(model, settings)
+        actor_fits(model, settings, directory)
         if check is not None:
             check(model, settings, directory)
 
@@ -160,56 +160,99 @@ def gradient_learner(name: str, config: type[GradientConfig], algorithm: Algorit
 
 # --- the actor ---------------------------------------------------------------------------------
 
-ACTORS = {"finite": ("softmax",), "lq": ("gaussian", "linear")}
-
-
 def default_actor(model: Model, config: GradientConfig) -> Any:
     if config.actor is not None:
         return config.actor
     if isinstance(model, FiniteMDP):
         return SoftmaxActor.model_validate({"kind": "softmax"})
-    if config.algorithm == "dpg":  # type: ignore[attr-defined]
+    if _deterministic(config):
         return LinearActor.model_validate({"kind": "linear"})
     return GaussianActor.model_validate({"kind": "gaussian"})
 
 
-def actor_fits(model: Model, config: GradientConfig) -> None:
-    """The actor's kind follows the model, and its gains and σ have the model's shapes."""
+def _deterministic(config: GradientConfig) -> bool:
+    """Whether the algorithm learns a deterministic policy (dpg) rather than a stochastic one."""
+    return getattr(config, "algorithm", None) == "dpg"
+
+
+def actor_fits(model: Model, config: GradientConfig, directory: Path | None = None) -> None:
+    """The actor follows the model and the algorithm — softmax on a finite MDP; on lqr the
+    Gaussian for the stochastic policy gradients, the deterministic linear policy for dpg — and
+    its gains, σ and initial policy fit the model."""
     actor = default_actor(model, config)
-    fits = ACTORS[model.family]
-    if actor.kind not in fits:
-        what = "a finite MDP" if model.family == "finite" else "an lqr problem"
+    if isinstance(model, FiniteMDP):
+        fits = "softmax"
+    else:
+        fits = "linear" if _deterministic(config) else "gaussian"
+    if actor.kind != fits:
+        what = "a finite MDP" if model.family == "finite" else \
+            ("dpg" if _deterministic(config) else f"{getattr(config, 'algorithm', '')} on lqr")
         raise SpecError([Issue(("solver", "actor", "kind"),
-                               f"a {actor.kind} actor does not fit {what}; use "
-                               f"{' or '.join(fits)}")])
+                               f"a {actor.kind} actor does not fit {what}; use {fits}")])
     if isinstance(model, LQModel):
-        _gain(model, actor)
+        read_gain(model, actor.initial_gain, ("solver", "actor", "initial_gain"))
         _std(model, actor)
+    elif isinstance(model, FiniteMDP):
+        _initial_theta(model, actor, directory)
 
 
-def _gain(model: LQModel, actor: GaussianActor | LinearActor) -> np.ndarray:
+def read_gain(model: LQModel, value: Any, path: tuple[str, ...]) -> np.ndarray:
+    """A gain K (m×n) given in the settings (None: 0), checked: numbers, shape, finite."""
     m, n = model.n_inputs, model.n_states
-    if actor.initial_gain is None:
+    if value is None:
         return np.zeros((m, n))
-    K = np.asarray(actor.initial_gain, float) if _numeric(actor.initial_gain) else None
+    K = np.asarray(value, float) if _numeric(value) else None
     if K is None or K.shape != (m, n) or not np.isfinite(K).all():
-        raise SpecError([Issue(("solver", "actor", "initial_gain"),
-                               f"expected a matrix of shape {m}×{n} (one row per input, one "
-                               "column per state)")])
+        raise SpecError([Issue(path, f"expected a matrix of shape {m}×{n} (one row per input, "
+                                     "one column per state)")])
     return K
 
 
-def _std(model: LQModel, actor: GaussianActor | LinearActor) -> np.ndarray:
-    key = "std" if isinstance(actor, GaussianActor) else "exploration_std"
-    value = getattr(actor, key)
+def read_std(model: LQModel, value: Any, path: tuple[str, ...]) -> np.ndarray:
+    """σ given in the settings: one number for every input, or one per input; each > 0."""
     m = model.n_inputs
     sigma = np.full(m, float(value)) if not isinstance(value, list) else (
         np.asarray(value, float) if _numeric(value) else np.zeros(0))
     if sigma.shape != (m,) or not (np.isfinite(sigma).all() and (sigma > 0).all()):
-        raise SpecError([Issue(("solver", "actor", key),
-                               f"expected a number > 0 or a list of {m} numbers > 0 (one per "
-                               "input)")])
+        raise SpecError([Issue(path, f"expected a number > 0, or a list of {m} such numbers "
+                                     "(one per input)")])
     return sigma
+
+
+def _std(model: LQModel, actor: GaussianActor | LinearActor) -> np.ndarray:
+    key = "std" if isinstance(actor, GaussianActor) else "exploration_std"
+    return read_std(model, getattr(actor, key), ("solver", "actor", key))
+
+
+# An initial policy π0 becomes θ = τ ln((1 − INITIAL_MIX)π0 + INITIAL_MIX·uniform): finite, and
+# within a factor 1/INITIAL_MIX of π0 (a softmax cannot give an input probability 0).
+INITIAL_MIX = 1e-3
+
+
+def _initial_theta(model: FiniteMDP, actor: SoftmaxActor, directory: Path | None) -> np.ndarray:
+    """θ at the start: 0 (the uniform policy), the ``theta`` of a policy-gradient result, or
+    τ ln π0 of any other ``policy:`` kind, at ``solver.actor.initial``."""
+    here = ("solver", "actor", "initial")
+    spec = actor.initial
+    avail = model.available.T
+    if spec is None:
+        return np.zeros(avail.size)
+    from ...problems import policy as policies
+    from ...spec import ResultPolicy
+
+    try:
+        theta = policies.theta_from_result(spec, model, directory) if \
+            isinstance(spec, ResultPolicy) else None
+        if theta is not None:
+            return np.where(avail, theta, 0.0).ravel()
+        pi = policies.probabilities(spec, model, directory)
+    except SpecError as exc:  # located under ``solver.actor.initial``, not ``policy``
+        raise SpecError([Issue((*here, *i.path[1:]), i.message, i.key)
+                         for i in exc.issues]) from None
+    uniform = policies.uniform(model)
+    mixed = (1 - INITIAL_MIX) * pi + INITIAL_MIX * uniform
+    with np.errstate(divide="ignore"):
+        return np.where(avail, actor.temperature * np.log(mixed), 0.0).ravel()
 
 
 def _numeric(value: Any) -> bool:
@@ -220,17 +263,19 @@ def _numeric(value: Any) -> bool:
     return a.dtype.kind == "f"
 
 
-def _policy(model: Model, config: GradientConfig) -> tuple[Policy, np.ndarray, Callable[..., Any]]:
+def _policy(model: Model, config: GradientConfig,
+            directory: Path | None) -> tuple[Policy, np.ndarray, Callable[..., Any]]:
     """(π_θ, θ at the start, θ -> Exact) for the model and the actor."""
     actor = default_actor(model, config)
     if isinstance(model, FiniteMDP):
         assert isinstance(actor, SoftmaxActor)
         soft = Softmax(model.available.T.copy(), actor.temperature)
-        return soft, np.zeros(soft.size), lambda th: exact_.softmax_objective(model, soft, th)
+        theta0 = _initial_theta(model, actor, directory)
+        return soft, theta0, lambda th: exact_.softmax_objective(model, soft, th)
     assert isinstance(model, LQModel) and isinstance(actor, GaussianActor | LinearActor)
-    K0, sigma = _gain(model, actor), _std(model, actor)
+    K0 = read_gain(model, actor.initial_gain, ("solver", "actor", "initial_gain"))
     learn_std = isinstance(actor, GaussianActor) and actor.learn_std
-    gauss = LinearGaussian(model.n_states, model.n_inputs, sigma, learn_std)
+    gauss = LinearGaussian(model.n_states, model.n_inputs, _std(model, actor), learn_std)
     steps = config.max_steps
     if isinstance(actor, LinearActor):  # DPG's objective is the deterministic policy's
         return gauss, gauss.initial(K0), \
@@ -245,9 +290,9 @@ def learn(model: Model, config: GradientConfig, task: Task, algorithm: Algorithm
     """Run ``config.seeds`` learners for the budget, update by update, and score the result."""
     if isinstance(model, FiniteMDP):
         ensure_episodes_start(model)
-    actor_fits(model, config)
+    actor_fits(model, config, task.directory)
     _ensure_batches_fit(model, config)
-    policy, theta0, exact = _policy(model, config)
+    policy, theta0, exact = _policy(model, config, task.directory)
     by_steps, total = config.budget()
     assert isinstance(model, FiniteMDP | LQModel)
     ctx = Context(model, environment(model), policy, model.discount, config, exact, total,
@@ -297,7 +342,10 @@ def _update(ctx: Context, agent: Agent, algorithm: Algorithm) -> dict[str, Any]:
     if not ctx.by_steps:
         count = min(count, ctx.total - agent.episodes)
     before = ctx.exact(agent.theta)
-    batch = collect(ctx.env, algorithm.act(ctx, agent), count, config.max_steps, agent.rng)
+    # an lqr system never terminates: its episodes are the max_steps-stage problem J_T, so their
+    # last step ends it (no value after it); a finite MDP's time limit is a truncation
+    batch = collect(ctx.env, algorithm.act(ctx, agent), count, config.max_steps, agent.rng,
+                    ends_problem=isinstance(ctx.model, LQModel))
     _ensure_bounded(ctx, agent, batch)
     discounted, _ = batch.episode_returns(ctx.gamma)
     improvement = algorithm.improve(ctx, agent, batch)
@@ -314,11 +362,16 @@ def _update(ctx: Context, agent: Agent, algorithm: Algorithm) -> dict[str, Any]:
     cosine = None
     if before.gradient is not None:
         norms = float(np.linalg.norm(g) * np.linalg.norm(before.gradient))
-        cosine = float(g @ before.gradient / norms) if norms > 0 else None
-    return {"iteration": agent.updates, "episodes": agent.episodes, "steps": agent.steps,
-            "return": float(discounted.mean()), "objective": before.objective,
-            "gradient_norm": float(np.linalg.norm(g)), "gradient_cosine": cosine,
-            **improvement.diagnostics}
+        with np.errstate(all="ignore"):
+            cosine = float(g @ before.gradient / norms) if norms > 0 else None
+    row = {"iteration": agent.updates, "episodes": agent.episodes, "steps": agent.steps,
+           "return": float(discounted.mean()), "objective": before.objective,
+           "gradient_norm": float(np.linalg.norm(g)), "gradient_cosine": cosine,
+           **improvement.diagnostics}
+    if not all(v is None or np.isfinite(v) for v in row.values()):
+        raise SolverError("numerical breakdown: the gradient estimate overflowed; lower the "
+                          "learning_rate, set max_grad_norm, or rescale the rewards")
+    return row
 
 
 def _ensure_bounded(ctx: Context, agent: Agent, batch: Batch) -> None:
@@ -326,10 +379,12 @@ def _ensure_bounded(ctx: Context, agent: Agent, batch: Batch) -> None:
     spectral radius, instead of learning from infinities. "Overflow" includes states and costs
     so large that the learners' quadratic features (x_i x_j, and their products in the critics'
     least squares) would overflow: a finite batch of 10^160-sized costs is no better."""
+    if not isinstance(ctx.model, LQModel):
+        return  # a finite MDP's rewards are the spec's, finite and bounded
     with np.errstate(invalid="ignore"):
         if (np.abs(batch.r) <= COST_LIMIT).all() and (np.abs(batch.x_next) <= STATE_LIMIT).all():
             return
-    assert isinstance(ctx.model, LQModel) and isinstance(ctx.policy, LinearGaussian)
+    assert isinstance(ctx.policy, LinearGaussian)
     K = ctx.policy.gain(agent.theta)
     rho, _ = spectral_radius(ctx.model.A - ctx.model.B @ K)
     raise SolverError(
@@ -367,14 +422,18 @@ def _solution(ctx: Context, agents: list[Agent], trace: list[dict[str, Any]],
     a0 = agents[0]
     who = "seed 0 of " if len(agents) > 1 else ""
     budget = (f"{'' if stopped is None else stopped_by(ctx.config, task, stopped) + '; '}"
-              f"{a0.updates:,} updates on {a0.episodes:,} episodes ({a0.steps:,} steps), "
-              f"{who}{len(agents)} seed{'s' * (len(agents) > 1)}")
+              f"{_count(a0.updates, 'update')} on {_count(a0.episodes, 'episode')} "
+              f"({_count(a0.steps, 'step')}), {who}{_count(len(agents), 'seed')}")
     common = {"converged": stopped is None, "stop_reason": stopped, "iterations": a0.updates,
               "trace": trace}
     curve = _learning_curve(agents)
     if isinstance(ctx.model, FiniteMDP):
         return _finite(ctx, agents, curve, budget, common, optimum)
     return _linear(ctx, agents, curve, budget, common, optimum)
+
+
+def _count(k: int, what: str) -> str:
+    return f"{k:,} {what}{'s' * (k != 1)}"
 
 
 def _learning_curve(agents: list[Agent]) -> list[dict[str, Any]]:
@@ -472,8 +531,14 @@ def _linear(ctx: Context, agents: list[Agent], curve: list[dict[str, Any]], budg
                      "steps": a.steps, **{k: got[k] for k in LQ_SCORES}})
     best = scored[0]
     K = ctx.policy.gain(agents[0].theta)
+    cost = best["policy_cost"]
+    shown = "infinite (unstable closed loop)" if cost is None else f"{cost:.6g}"
+    gap = np.inf if cost is None else cost - optimal
+    sigma = ctx.policy.sigma(agents[0].theta)
+    deterministic = _deterministic(ctx.config)  # dpg: σ is the behaviour's, not the policy's
     extras: dict[str, Any] = {
-        "gain": K.tolist(), "std": ctx.policy.sigma(agents[0].theta).tolist(),
+        "gain": K.tolist(), "std": (0 * sigma if deterministic else sigma).tolist(),
+        **({"exploration_std": sigma.tolist()} if deterministic else {}),
         "optimal_gain": K_opt.tolist(),
         **{k: best[k] for k in LQ_SCORES},
         "optimal_cost": optimal, "optimal_value": -optimal,
@@ -483,13 +548,12 @@ def _linear(ctx: Context, agents: list[Agent], curve: list[dict[str, Any]], budg
         "seeds": {"count": len(agents), **{k: measures.spread([r[k] for r in runs])
                                           for k in LQ_SCORES}, "runs": runs},
         "updates": agents[0].updates, "episodes": agents[0].episodes, "steps": agents[0].steps,
-        "iterations": common["iterations"], "trace": common["trace"],
+        # an lqr result has no finite-MDP summary keys: the learner's go here
+        "iterations": common["iterations"], "error_bound": gap if np.isfinite(gap) else None,
+        "trace": common["trace"],
     }
-    cost = best["policy_cost"]
-    shown = "infinite (unstable closed loop)" if cost is None else f"{cost:.6g}"
     message = (f"{budget}: u = −Kx costs {shown} vs the Riccati optimum {optimal:.6g} "
                f"(exactly); ‖K − K*‖/‖K*‖ = {best['gain_error']:.3g}")
-    gap = np.inf if cost is None else cost - optimal
     return Solution(values=P_opt, q_values=None, policy=K, error_bound=float(gap),
                     message=message, extras=extras, **common)
 

@@ -38,7 +38,7 @@ from ...spec import (
     Vector,
 )
 from ..base import FINITE, LQ
-from .driver import Agent, Algorithm, Context, Improvement, gradient_learner
+from .driver import Agent, Algorithm, Context, Improvement, gradient_learner, read_gain, read_std
 from .estimators import Baseline, baseline_values, learn_baseline, score_gradient
 from .policies import LinearGaussian, Softmax
 from .rollouts import Act, Batch
@@ -123,26 +123,10 @@ def fixed_table(model: Model, config: Config, directory: Path | None) -> np.ndar
 
 
 def _check_gaussian(model: LQModel, behavior: GaussianBehavior) -> None:
-    m, n = model.n_inputs, model.n_states
-    issues = []
     if behavior.K is not None:
-        K = np.asarray(behavior.K, float) if _numbers(behavior.K) else None
-        if K is None or K.shape != (m, n):
-            issues.append(Issue(("solver", "behavior", "K"), f"expected a matrix of shape {m}×{n}"))
-    if isinstance(behavior.std, list):
-        std = np.asarray(behavior.std, float) if _numbers(behavior.std) else None
-        if std is None or std.shape != (m,) or (std <= 0).any():
-            issues.append(Issue(("solver", "behavior", "std"),
-                                f"expected a number > 0 or {m} numbers > 0"))
-    if issues:
-        raise SpecError(issues)
-
-
-def _numbers(value: Any) -> bool:
-    try:
-        return np.asarray(value, float).dtype.kind == "f"
-    except (TypeError, ValueError):
-        return False
+        read_gain(model, behavior.K, ("solver", "behavior", "K"))
+    if behavior.std is not None:
+        read_std(model, behavior.std, ("solver", "behavior", "std"))
 
 
 def check(model: Model, config: Config, directory: Any) -> None:
@@ -169,9 +153,12 @@ def act(ctx: Context, agent: Agent) -> Act:
 
         return act_table
     assert isinstance(policy, LinearGaussian) and isinstance(behavior, GaussianBehavior)
-    K = policy.gain(agent.theta) if behavior.K is None else np.asarray(behavior.K, float)
+    model = ctx.model
+    assert isinstance(model, LQModel)
+    K = policy.gain(agent.theta) if behavior.K is None else \
+        read_gain(model, behavior.K, ("solver", "behavior", "K"))
     std = WIDEN * policy.sigma(agent.theta) if behavior.std is None else \
-        np.broadcast_to(np.asarray(behavior.std, float), (policy.m,)).copy()
+        read_std(model, behavior.std, ("solver", "behavior", "std"))
     gauss = LinearGaussian(policy.n, policy.m, std, learn_std=False)
     theta_b = K.ravel().copy()
 

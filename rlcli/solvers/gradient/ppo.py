@@ -74,6 +74,9 @@ def improve(ctx: Context, agent: Agent, batch: Batch) -> Improvement:
     critic, policy = agent.critic, ctx.policy
     assert critic is not None
     k, e = batch.samples()
+    if not len(k):  # every episode started in a terminal state: nothing to learn from
+        return Improvement(np.zeros_like(agent.theta),
+                           {"approx_kl": 0.0, "clip_fraction": 0.0, "entropy": 0.0})
     A = gae(batch, critic.values(batch.x), critic.values(batch.x_next), ctx.gamma,
             config.gae_lambda)[k, e]
     returns = A + critic.values(batch.x)[k, e]

@@ -63,10 +63,11 @@ class Batch:
         return (self.discounts(gamma) * self.r).sum(axis=0), self.r.sum(axis=0)
 
 
-def collect(env: Env, act: Act, episodes: int, max_steps: int,
-            rng: np.random.Generator) -> Batch:
+def collect(env: Env, act: Act, episodes: int, max_steps: int, rng: np.random.Generator,
+            ends_problem: bool = False) -> Batch:
     """``episodes`` episodes of at most ``max_steps`` steps, sampled in parallel; an episode ends
-    at a terminal state or is truncated at ``max_steps``."""
+    at a terminal state or is truncated at ``max_steps`` — or, with ``ends_problem``, the time
+    limit ends the problem itself (a ``max_steps``-stage problem): the last step terminates."""
     x = env.reset(rng, episodes)
     active = ~env.model.terminal[x] if isinstance(env, FiniteEnv) else np.ones(episodes, bool)
     shape = (max_steps, episodes, *x.shape[1:])
@@ -94,6 +95,8 @@ def collect(env: Env, act: Act, episodes: int, max_steps: int,
         rows = k + 1
     if U is None:  # every episode started in a terminal state
         U = np.zeros((max_steps, episodes), np.int64)
+    if ends_problem and rows == max_steps:
+        term[rows - 1] |= alive[rows - 1]
     return Batch(X[:rows], U[:rows], R[:rows], Xn[:rows], term[:rows], alive[:rows],
                  logp[:rows])
 

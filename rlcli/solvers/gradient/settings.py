@@ -14,7 +14,16 @@ from typing import Annotated, Any, Literal
 from pydantic import BeforeValidator, Field, field_validator
 
 from ...schedules import ConstantSchedule, Schedule, check_range
-from ...spec import Matrix, Real, Strict, Vector
+from ...spec import (
+    DeterministicPolicy,
+    Matrix,
+    Real,
+    ResultPolicy,
+    StochasticPolicy,
+    Strict,
+    UniformPolicy,
+    Vector,
+)
 from ..base import EpisodicConfig
 
 Positive = Annotated[Real, Field(gt=0.0)]
@@ -23,10 +32,16 @@ Fraction = Annotated[Real, Field(gt=0.0, le=1.0)]
 
 class SoftmaxActor(Strict):
     """π_θ(u | x) ∝ exp(θ_{x,u}/τ) over the available inputs of x (3.108); θ = 0 at the start
-    (the uniform policy)."""
+    (the uniform policy) unless ``initial`` gives a policy."""
 
     kind: Literal["softmax"]
-    temperature: Positive = Field(1.0, description="τ > 0 of exp(θ/τ).")
+    temperature: Annotated[Real, Field(ge=1e-3, le=1e3)] = Field(
+        1.0, description="τ ∈ [0.001, 1000] of exp(θ/τ) (∇ ln π scales as 1/τ).")
+    initial: UniformPolicy | DeterministicPolicy | StochasticPolicy | ResultPolicy | None = Field(
+        None, discriminator="kind",
+        description="The policy at the start, as a `policy:` section: a policy-gradient result "
+                    "goes on from its θ; any other policy π0 starts at θ = τ ln((1 − 0.001)π0 "
+                    "+ 0.001·uniform). Default: θ = 0, the uniform policy.")
 
 
 class GaussianActor(Strict):
