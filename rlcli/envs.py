@@ -1,5 +1,5 @@
-"""Models as environments: how a learner that only samples sees a model (ARCHITECTURE.md,
-"Environments").
+"""Models as environments: how a learner that only samples sees a model (the design notes'
+"Environments": pure, batched functions in the style of gymnax's ``reset`` / ``step``).
 
 An environment is two batched functions with no hidden state — ``reset(rng, count)`` draws
 ``count`` start states and ``step(rng, x, u)`` moves a batch of states one step — so many

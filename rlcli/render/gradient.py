@@ -18,8 +18,11 @@ from .chart import line_chart
 
 
 def is_gradient(result: Result) -> bool:
-    """Whether the result is a policy-gradient learner's (only they count ``updates``)."""
-    return "updates" in result.solution.extras
+    """Whether the result is a policy-gradient learner's."""
+    from ..solvers.registry import SOLVERS
+
+    entry = SOLVERS.get(result.spec.solver.algorithm)
+    return entry is not None and entry.learner == "gradient"
 
 
 def render(result: Result, console: Console) -> None:

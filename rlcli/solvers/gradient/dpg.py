@@ -25,7 +25,7 @@ import numpy as np
 from ..base import LQ
 from .critics import quadratic_features, quadratic_matrix
 from .driver import Agent, Algorithm, Context, Improvement, gradient_learner
-from .rollouts import Act, Batch
+from .rollouts import Batch
 from .settings import GradientConfig
 
 
@@ -33,11 +33,6 @@ class Config(GradientConfig):
     """Deterministic policy gradient (3.162) with an LSTD-Q quadratic critic."""
 
     algorithm: Literal["dpg"]
-
-
-def act(ctx: Context, agent: Agent) -> Act:
-    """u = −Kx + σz: the exploring behaviour of the deterministic actor."""
-    return ctx.on_policy(agent)  # the actor's Gaussian has σ fixed at exploration_std
 
 
 def critic_fit(batch: Batch, K: np.ndarray, gamma: float) -> np.ndarray:
@@ -68,6 +63,7 @@ def improve(ctx: Context, agent: Agent, batch: Batch) -> Improvement:
 
 
 ENTRY = gradient_learner(
-    "dpg", Config, Algorithm(act, improve),
+    # the episodes explore with u = −Kx + σz: the actor's Gaussian, σ fixed at exploration_std
+    "dpg", Config, Algorithm(Context.on_policy, improve),
     "deterministic policy gradient (3.162) on lqr, exact quadratic critic Q(x, u) by LSTD-Q",
     LQ)

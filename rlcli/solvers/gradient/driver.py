@@ -30,11 +30,11 @@ from ...models import FiniteMDP, LQModel, Model
 from ...problems import ensure_fits
 from ...schedules import value as schedule_value
 from .. import lq_kernels as lq
+from .. import measures
 from ..base import INFINITE, Solution, SolverEntry, Task
 from ..checks import ensure_episodes_start
 from ..evaluation import policy_values, start_value
 from ..kernels import Bellman, greedy, stopped_by
-from ..tabular import measures
 from . import exact as exact_
 from .critics import Critic, QuadraticCritic, TableCritic
 from .optimizers import Ascent
@@ -154,8 +154,8 @@ def gradient_learner(name: str, config: type[GradientConfig], algorithm: Algorit
             check(model, settings, directory)
 
     return SolverEntry(name=name, config=config, solve=solve, families=families,
-                       horizons=INFINITE, episodic=True, negative_models=True, summary=summary,
-                       check=checks)
+                       horizons=INFINITE, episodic=True, negative_models=True,
+                       learner="gradient", summary=summary, check=checks)
 
 
 # --- the actor ---------------------------------------------------------------------------------
@@ -438,17 +438,21 @@ def _count(k: int, what: str) -> str:
 
 def _learning_curve(agents: list[Agent]) -> list[dict[str, Any]]:
     """Per update (over the updates every seed made): the sampled return and the exact J(θ) of
-    the policy that sampled it, as the mean (and standard deviation) over the seeds."""
+    the target policy before the update, as the mean (and standard deviation) over the seeds.
+    Beyond TRACE_ROWS updates each row is the mean over a window of consecutive updates (the
+    ``update`` and ``episodes`` at its end), so a long run keeps at most TRACE_ROWS rows."""
     count = min(len(a.returns) for a in agents)
     R = np.array([a.returns[:count] for a in agents])
     J = np.array([[np.nan if v is None else v for v in a.objectives[:count]] for a in agents])
     E = np.array([a.episode_counts[:count] for a in agents], float)
+    window = max(1, -(-count // TRACE_ROWS))
     rows = []
-    for i in range(count):
-        j = J[:, i]
+    for end in range(window, count + window, window):
+        span = slice(end - window, min(end, count))
+        r, j = R[:, span].mean(axis=1), J[:, span].mean(axis=1)
         known = not np.isnan(j).any()
-        rows.append({"update": i + 1, "episodes": float(E[:, i].mean()),
-                     "return": float(R[:, i].mean()), "return_std": float(R[:, i].std()),
+        rows.append({"update": span.stop, "episodes": float(E[:, span.stop - 1].mean()),
+                     "return": float(r.mean()), "return_std": float(r.std()),
                      "objective": float(j.mean()) if known else None,
                      "objective_std": float(j.std()) if known else None})
     return rows
@@ -503,17 +507,13 @@ def _score_softmax(model: FiniteMDP, policy: Softmax, theta: np.ndarray,
     value = start_value(model, V)
     mu = greedy(np.where(model.available, pi.T, -np.inf), live)
     greedy_value = start_value(model, policy_values(model, measures.one_hot(mu, model.n_actions)))
-    states = np.flatnonzero(ref.reachable & live)
-    scale = max(1.0, float(np.abs(ref.values).max(initial=0.0)))
-    best = ref.q_values[mu[states], states] >= ref.values[states] - \
-        measures.OPTIMAL_TOLERANCE * scale
     optimal = float(model.initial @ ref.values)
     ratio = value / optimal if value is not None and optimal > 0 else None
     Q = Bellman(model).q(np.nan_to_num(V)) if value is not None else None
     return {"pi": pi, "values": np.nan_to_num(V), "greedy": mu,
             "q_values": None if Q is None else np.where(model.available, Q, -np.inf),
             "policy_value": value, "greedy_value": greedy_value, "optimality_ratio": ratio,
-            "optimal_fraction": float(best.mean()) if len(states) else 1.0}
+            "optimal_fraction": measures.optimal_fraction(model, mu, ref)}
 
 
 def _linear(ctx: Context, agents: list[Agent], curve: list[dict[str, Any]], budget: str,

@@ -24,7 +24,8 @@ from ...spec import (
     UniformPolicy,
     Vector,
 )
-from ..base import EpisodicConfig
+from ...defaults import MAX_STEPS
+from ..base import Budget, EpisodicConfig
 
 Positive = Annotated[Real, Field(gt=0.0)]
 Fraction = Annotated[Real, Field(gt=0.0, le=1.0)]
@@ -99,6 +100,11 @@ class GradientConfig(EpisodicConfig):
     """A policy-gradient learner: episodes in batches, one gradient step (or PPO's epochs) per
     batch."""
 
+    max_steps: Budget = Field(
+        MAX_STEPS,
+        description="Time limit of an episode. On a finite MDP a truncation (ppo's GAE and the TD "
+                    "critic bootstrap there); on lqr the end of the max_steps-stage problem the "
+                    "learners optimize.")
     batch: Annotated[int, Field(ge=1, le=100_000, strict=True)] = Field(
         64, description="Episodes sampled in parallel per update (the batch D of (3.152)). "
                         "Larger batches cost less per episode (one update each) and give "

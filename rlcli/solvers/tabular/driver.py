@@ -6,7 +6,7 @@ A learner module declares what it is — its ``Config`` and its update rule (``R
 ``FiniteMDP`` as a simulator: each learns a Q table from sampled episodes only, in the compiled
 loops of ``rlcli.solvers.tabular.kernels`` (imported when a learner runs, so the CLI's start-up
 never pays for numba). Since the model *is* known, the result also says how good the answer
-is, exactly (``rlcli.solvers.tabular.measures``).
+is, exactly (``rlcli.solvers.tabular.measures``, ``rlcli.solvers.measures``).
 
 Seeds. ``seeds: K`` runs K independent learners in one process, in threads over the machine's
 cores (the compiled loops release the GIL); their generators are
@@ -31,6 +31,7 @@ import numpy as np
 from ...models import FiniteMDP, cores
 from ...problems import ensure_fits
 from ...sampler import Sampler
+from .. import measures as shared
 from ..base import FINITE, INFINITE, Solution, SolverEntry, Task, deterministic_part
 from ..checks import ensure_episodes_start
 from ..kernels import stopped_by
@@ -75,6 +76,7 @@ def learner(name: str, config: type[LearnerConfig], rule: Rule, summary: str) ->
         needs_policy=rule.predicts,
         negative_models=not rule.predicts,
         episodic=True,
+        learner="tabular",
         summary=summary,
     )
 
@@ -146,7 +148,7 @@ def learn(model: FiniteMDP, config: LearnerConfig, task: Task, rule: Rule) -> So
                 f"{m} actions" + (f", episodes of up to {config.max_steps} steps" if mc else ""))
     probabilities = task.policy if rule.predicts else None
     predicting = probabilities is not None
-    reference = measures.exact_reference(model, task.rng, probabilities)
+    reference = shared.exact_reference(model, task.rng, probabilities)
     env = _environment(model)
     by_steps, total = config.budget()
     explore_kind, explore, ucb_c = _exploration(config, predicting)
@@ -285,7 +287,7 @@ def _return_range(seeds: list[_Seed]) -> list[float]:
 
 
 def _solution(model: FiniteMDP, config: LearnerConfig, task: Task, stopped: str | None,
-              seeds: list[_Seed], ref: measures.Reference, trace: list[dict[str, Any]],
+              seeds: list[_Seed], ref: shared.Reference, trace: list[dict[str, Any]],
               probabilities: np.ndarray | None) -> Solution:
     """Seed 0's tables with every seed's measures; a run cut short says what stopped it."""
     episodes, steps = int(seeds[0].counters[0]), int(seeds[0].counters[1])
@@ -303,12 +305,12 @@ def _solution(model: FiniteMDP, config: LearnerConfig, task: Task, stopped: str 
     return _control(model, seeds, ref, curve, budget, common)
 
 
-def _prediction(model: FiniteMDP, seeds: list[_Seed], ref: measures.Reference,
+def _prediction(model: FiniteMDP, seeds: list[_Seed], ref: shared.Reference,
                 probabilities: np.ndarray, curve: list[dict[str, Any]], budget: str,
                 common: dict[str, Any]) -> Solution:
     """Monte Carlo prediction: V (and Q) of the given policy against the exact V^π."""
     live = ~model.terminal
-    runs = [{**measures.identity(i, s.rng), "episodes": int(s.counters[0]), "steps": int(s.counters[1]),
+    runs = [{**shared.identity(i, s.rng), "episodes": int(s.counters[0]), "steps": int(s.counters[1]),
              "value_error": measures.error(_estimate(s, True), ref, True)}
             for i, s in enumerate(seeds)]
     V = _estimate(seeds[0], True)
@@ -321,7 +323,7 @@ def _prediction(model: FiniteMDP, seeds: list[_Seed], ref: measures.Reference,
     extras: dict[str, Any] = {
         "learning_curve": curve, "return_range": _return_range(seeds),
         "seeds": {"count": len(seeds),
-                  "value_error": measures.spread([r["value_error"] for r in runs]), "runs": runs},
+                  "value_error": shared.spread([r["value_error"] for r in runs]), "runs": runs},
         "estimated_value": estimated, "policy_value": exact, "value_error": error,
         "value_rms_error": rms, "exact_values": ref.values.tolist(),
         "episodes": int(seeds[0].counters[0]), "steps": int(seeds[0].counters[1]),
@@ -334,7 +336,7 @@ def _prediction(model: FiniteMDP, seeds: list[_Seed], ref: measures.Reference,
                     extras=extras, **common)
 
 
-def _control(model: FiniteMDP, seeds: list[_Seed], ref: measures.Reference,
+def _control(model: FiniteMDP, seeds: list[_Seed], ref: shared.Reference,
              curve: list[dict[str, Any]], budget: str, common: dict[str, Any]) -> Solution:
     """Control: seed 0's Q and greedy policy, every seed's exact policy value against V*."""
     live = ~model.terminal
@@ -344,7 +346,7 @@ def _control(model: FiniteMDP, seeds: list[_Seed], ref: measures.Reference,
         Q_s = np.where(~model.available, -np.inf, _estimate(s, False))
         got = measures.control_measures(model, Q_s, ref)
         scored.append((Q_s, got))
-        runs.append({**measures.identity(i, s.rng), "episodes": int(s.counters[0]),
+        runs.append({**shared.identity(i, s.rng), "episodes": int(s.counters[0]),
                      "steps": int(s.counters[1]), "policy_value": got["policy_value"], "q_error": got["q_error"],
                      "optimal_fraction": got["optimal_fraction"]})
     Q, best = scored[0]
@@ -352,7 +354,7 @@ def _control(model: FiniteMDP, seeds: list[_Seed], ref: measures.Reference,
     extras = {
         "learning_curve": curve, "return_range": _return_range(seeds),
         "seeds": {"count": len(seeds),
-                  **{k: measures.spread([r[k] for r in runs])
+                  **{k: shared.spread([r[k] for r in runs])
                      for k in ("policy_value", "q_error", "optimal_fraction")},
                   "runs": runs},
         "optimal_value": optimal, "policy_value": best["policy_value"], "q_error": best["q_error"],
