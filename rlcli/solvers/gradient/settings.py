@@ -13,6 +13,7 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BeforeValidator, Field, field_validator
 
+from ...defaults import MAX_STEPS
 from ...schedules import ConstantSchedule, Schedule, check_range
 from ...spec import (
     DeterministicPolicy,
@@ -24,7 +25,6 @@ from ...spec import (
     UniformPolicy,
     Vector,
 )
-from ...defaults import MAX_STEPS
 from ..base import Budget, EpisodicConfig
 
 Positive = Annotated[Real, Field(gt=0.0)]
