@@ -53,7 +53,7 @@ def lq_rate(repeats: int) -> tuple[float, int]:
         start = time.perf_counter()
         d = rlcli.solve(LQ_SPEC, solver="ppo", seed=i,
                         overrides=["solver.episodes=6400", "solver.batch=64",
-                                   "solver.minibatch=1024"]).to_dict()
+                                   "solver.max_steps=100", "solver.minibatch=2048"]).to_dict()
         rates.append(d["steps"] / (time.perf_counter() - start))
         steps = d["steps"]
     return statistics.median(rates), steps
