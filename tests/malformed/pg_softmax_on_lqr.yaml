@@ -1,4 +1,4 @@
-# expect: 12:11: solver.actor.kind: a softmax actor does not fit an lqr problem
+# expect: 12:11: solver.actor.kind: a softmax actor does not fit reinforce on lqr; use gaussian
 problem:
   kind: lqr
   A: [[1.0, 0.1], [0.0, 1.0]]
