@@ -49,7 +49,7 @@ COST_LIMIT = 1e120
 
 # The trace keeps a row per update up to this many rows; beyond, every other row is dropped and
 # the spacing doubles (so a long run keeps between TRACE_ROWS/2 and TRACE_ROWS rows, evenly
-# spaced). The learning curve keeps every update.
+# spaced). The learning curve keeps at most this many rows, each the mean of a window of updates.
 TRACE_ROWS = 2000
 
 
