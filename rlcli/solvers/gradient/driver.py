@@ -466,22 +466,16 @@ def _finite(ctx: Context, agents: list[Agent], curve: list[dict[str, Any]], budg
     assert ref is not None
     optimal = float(model.initial @ ref.values)
     live = ~model.terminal
-    runs, scored = [], []
-    for i, a in enumerate(agents):
-        got = _score_softmax(model, ctx.policy, a.theta, ref)
-        scored.append(got)
-        runs.append({**measures.identity(i, a.rng), "updates": a.updates, "episodes": a.episodes,
-                     "steps": a.steps, **{k: got[k] for k in SCORES}})
+    scored = [_score_softmax(model, ctx.policy, a.theta, ref) for a in agents]
     best = scored[0]
     extras: dict[str, Any] = {
         "learning_curve": curve,
-        "seeds": {"count": len(agents), **{k: measures.spread([r[k] for r in runs])
-                                          for k in SCORES}, "runs": runs},
+        "seeds": _seed_table(agents, scored, SCORES),
         "optimal_value": optimal, **{k: best[k] for k in SCORES},
         "theta": [[float(t) if ok else None for t, ok in zip(row, avail, strict=True)]
                   for row, avail in zip(agents[0].theta.reshape(model.n_states, -1).tolist(),
                                         model.available.T.tolist(), strict=True)],
-        "updates": agents[0].updates, "episodes": agents[0].episodes, "steps": agents[0].steps,
+        **_counts(agents[0]),
     }
     value = best["policy_value"]
     shown = "undefined (may never terminate)" if value is None else f"{value:.6g}"
@@ -496,6 +490,19 @@ def _finite(ctx: Context, agents: list[Agent], curve: list[dict[str, Any]], budg
 
 
 SCORES = ("policy_value", "greedy_value", "optimality_ratio", "optimal_fraction")
+
+
+def _counts(agent: Agent) -> dict[str, int]:
+    return {"updates": agent.updates, "episodes": agent.episodes, "steps": agent.steps}
+
+
+def _seed_table(agents: list[Agent], scored: list[dict[str, Any]],
+                keys: tuple[str, ...]) -> dict[str, Any]:
+    """The ``seeds`` field: each seed's identity, counts and measures, and their spread."""
+    runs = [{**measures.identity(i, a.rng), **_counts(a), **{k: got[k] for k in keys}}
+            for i, (a, got) in enumerate(zip(agents, scored, strict=True))]
+    return {"count": len(agents), **{k: measures.spread([r[k] for r in runs]) for k in keys},
+            "runs": runs}
 
 
 def _score_softmax(model: FiniteMDP, policy: Softmax, theta: np.ndarray,
@@ -523,12 +530,7 @@ def _linear(ctx: Context, agents: list[Agent], curve: list[dict[str, Any]], budg
     assert optimum.riccati is not None
     P_opt, K_opt = optimum.riccati
     optimal = lq.cost_terms(model, P_opt)["expected_cost"]
-    runs, scored = [], []
-    for i, a in enumerate(agents):
-        got = _score_gain(model, ctx.policy.gain(a.theta), K_opt, optimal)
-        scored.append(got)
-        runs.append({**measures.identity(i, a.rng), "updates": a.updates, "episodes": a.episodes,
-                     "steps": a.steps, **{k: got[k] for k in LQ_SCORES}})
+    scored = [_score_gain(model, ctx.policy.gain(a.theta), K_opt, optimal) for a in agents]
     best = scored[0]
     K = ctx.policy.gain(agents[0].theta)
     cost = best["policy_cost"]
@@ -545,9 +547,8 @@ def _linear(ctx: Context, agents: list[Agent], curve: list[dict[str, Any]], budg
         "optimal_objective": optimum.objective,
         "closed_loop_eigenvalues": best["eigenvalues"],
         "learning_curve": curve,
-        "seeds": {"count": len(agents), **{k: measures.spread([r[k] for r in runs])
-                                          for k in LQ_SCORES}, "runs": runs},
-        "updates": agents[0].updates, "episodes": agents[0].episodes, "steps": agents[0].steps,
+        "seeds": _seed_table(agents, scored, LQ_SCORES),
+        **_counts(agents[0]),
         # an lqr result has no finite-MDP summary keys: the learner's go here
         "iterations": common["iterations"], "error_bound": gap if np.isfinite(gap) else None,
         "trace": common["trace"],
