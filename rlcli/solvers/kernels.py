@@ -177,7 +177,8 @@ class FloorWatch:
         self.since = 0 if bound < self.best_bound * (1.0 - STALL_DECREASE) else self.since + 1
         if bound < self.best_bound:
             self.best, self.best_bound, self.floor = estimate, bound, floor
-        return self.since >= STALL_WINDOW and self.best_bound <= FLOOR_FACTOR * floor
+        return (self.best is not None and self.since >= STALL_WINDOW
+                and self.best_bound <= FLOOR_FACTOR * floor)
 
 
 def certify(
@@ -392,6 +393,9 @@ def certified_sweeps(
     watch = FloorWatch()
     for k in range(1, config.max_iterations + 1):
         BV = backup(V)
+        if not np.isfinite(BV[live]).all():  # e.g. rewards near 1e308: no sweep can recover
+            raise SolverError("numerical breakdown: the values overflowed to non-finite numbers; "
+                              "rescale the problem (rewards, costs, matrices, initial state)")
         estimate, bound = certify(V, BV, c, live)
         trace.append(trace_row(k, float(np.abs(BV - V).max(initial=0.0)), bound))
         if task.progress:
