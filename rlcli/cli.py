@@ -329,7 +329,8 @@ def simulate(
             "--policy",
             metavar="FILE",
             help=(
-                "A result JSON written by `rlcli solve`; default the spec's policy, else uniform."
+                "A result JSON written by `rlcli solve`; default the spec's policy, else "
+                "uniform (an lqr problem needs one: a result's gain, or the spec's)."
             ),
         ),
     ] = None,
@@ -352,7 +353,8 @@ def simulate(
     ] = None,
     set_: SetOption = None,
 ) -> None:
-    """Roll out a policy: mean return with a 95% CI beside the exact V^π(x0), episode ends."""
+    """Roll out a policy: mean return with a 95% CI beside the exact V^π(x0), episode ends (on
+    lqr: the mean cost beside the exact expected cost of the same stages)."""
     with _guard():
         from .api import simulate as api_simulate
 
