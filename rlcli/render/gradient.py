@@ -50,39 +50,23 @@ def render(result: Result, console: Console) -> None:
         console.print(chart)
 
 
-def _short(v: float | None) -> str:
-    return "—" if v is None else f"{v:.6g}"
-
-
 def summary(result: Result) -> Table:
     """Seed 0's measures beside their spread over the seeds."""
-    x = result.solution.extras
-    seeds = x["seeds"]
-    many = seeds["count"] > 1
-    table = Table(title="what was learned, measured exactly", title_justify="left")
-    table.add_column("")
-    table.add_column("seed 0" if many else "value", justify="right")
-    if many:
-        for col in (f"mean of {seeds['count']}", "std", "min", "max"):
-            table.add_column(col, justify="right")
-
-    def row(label: str, key: str, spread: bool = True) -> None:
-        stats = seeds.get(key, {}) if spread and many else {}
-        cells = [_short(stats.get(k)) if stats else "" for k in ("mean", "std", "min", "max")]
-        table.add_row(label, _short(x.get(key)), *(cells if many else []))
+    from .result import seeds_table
 
     if result.model.family == "lq":
-        row("optimal cost (Riccati)", "optimal_cost", False)
-        row("cost of u = −Kx", "policy_cost")
-        row("optimal / learned cost", "optimality_ratio")
-        row("‖K − K*‖/‖K*‖", "gain_error")
+        rows = [("optimal cost (Riccati)", "optimal_cost", None),
+                ("cost of u = −Kx", "policy_cost", "policy_cost"),
+                ("optimal / learned cost", "optimality_ratio", "optimality_ratio"),
+                ("‖K − K*‖/‖K*‖", "gain_error", "gain_error")]
     else:
-        row("V*(p(x0))", "optimal_value", False)
-        row("π_θ's value", "policy_value")
-        row("V^π_θ / V*", "optimality_ratio")
-        row("greedy policy's value", "greedy_value")
-        row("share of states where greedy is optimal", "optimal_fraction")
-    return table
+        rows = [("V*(p(x0))", "optimal_value", None),
+                ("π_θ's value", "policy_value", "policy_value"),
+                ("V^π_θ / V*", "optimality_ratio", "optimality_ratio"),
+                ("greedy policy's value", "greedy_value", "greedy_value"),
+                ("share of states where greedy is optimal", "optimal_fraction",
+                 "optimal_fraction")]
+    return seeds_table(result.solution.extras, rows, "{:.6g}")
 
 
 def learning_chart(result: Result, width: int) -> RenderableType:

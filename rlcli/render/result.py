@@ -255,6 +255,22 @@ def learning(result: Result) -> RenderableType:
 def learning_summary(result: Result) -> Table:
     """Seed 0's measures beside their spread over the seeds."""
     extras = result.solution.extras
+    if "value_error" in extras:  # prediction of a given policy
+        rows = [("exact V^π(p(x0))", "policy_value", None), ("estimate", "estimated_value", None),
+                ("‖V−V^π‖∞", "value_error", "value_error"),
+                ("RMS error of V", "value_rms_error", None)]
+    else:
+        rows = [("V*(p(x0))", "optimal_value", None),
+                ("greedy policy's value", "policy_value", "policy_value"),
+                ("‖Q−Q*‖∞", "q_error", "q_error"),
+                ("share of states optimal", "optimal_fraction", "optimal_fraction")]
+    return seeds_table(extras, rows, "{:.4g}")
+
+
+def seeds_table(extras: dict[str, Any], rows: list[tuple[str, str, str | None]],
+                number: str) -> Table:
+    """A learner's measures (``extras[key]``, seed 0's) and, with several seeds, their spread
+    (``extras["seeds"][spread_key]``): one row per (label, key, spread_key or None)."""
     seeds = extras["seeds"]
     many = seeds["count"] > 1
     table = Table(title="what was learned, measured exactly", title_justify="left")
@@ -265,21 +281,10 @@ def learning_summary(result: Result) -> Table:
             table.add_column(col, justify="right")
 
     def short(v: float | None) -> str:
-        return "—" if v is None else f"{v:.4g}"
+        return "—" if v is None else number.format(v)
 
-    def row(label: str, value: float | None, key: str | None = None) -> None:
-        stats = seeds.get(key, {}) if key else {}
+    for label, key, spread_key in rows:
+        stats = seeds.get(spread_key, {}) if spread_key else {}
         spread = [short(stats.get(k)) if stats else "" for k in ("mean", "std", "min", "max")]
-        table.add_row(label, short(value), *(spread if many else []))
-
-    if "value_error" in extras:  # prediction of a given policy
-        row("exact V^π(p(x0))", extras["policy_value"])
-        row("estimate", extras["estimated_value"])
-        row("‖V−V^π‖∞", extras["value_error"], "value_error")
-        row("RMS error of V", extras["value_rms_error"])
-    else:
-        row("V*(p(x0))", extras["optimal_value"])
-        row("greedy policy's value", extras["policy_value"], "policy_value")
-        row("‖Q−Q*‖∞", extras["q_error"], "q_error")
-        row("share of states optimal", extras["optimal_fraction"], "optimal_fraction")
+        table.add_row(label, short(extras.get(key)), *(spread if many else []))
     return table
