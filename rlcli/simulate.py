@@ -83,8 +83,49 @@ def confidence_interval(samples: np.ndarray) -> tuple[float, list[float] | None]
     return mean, [mean - half, mean + half]
 
 
+class _Report:
+    """What both kinds of simulation write: the keys every report starts with, and the JSON."""
+
+    spec: RunSpec
+    model: FiniteMDP | LQModel
+    policy_source: str
+    episodes: int
+    max_steps: int
+
+    @property
+    def seed(self) -> int:
+        return self.spec.seed
+
+    def _header(self) -> dict[str, Any]:
+        m = self.model
+        return {
+            "rlcli_version": __version__,
+            "name": self.spec.name,
+            "problem": self.spec.problem.kind,
+            "policy_source": self.policy_source,
+            "seed": self.seed,
+            "episodes": self.episodes,
+            "max_steps": self.max_steps,
+            "discount": m.discount,
+            "horizon": "infinite" if m.horizon is None else m.horizon,
+        }
+
+    def to_dict(self) -> dict[str, Any]:
+        raise NotImplementedError
+
+    def to_json(self) -> str:
+        """One top-level key per line, as ``rlcli solve`` writes results."""
+        return json_lines(self.to_dict())
+
+    def write(self, path: str | Path) -> Path:
+        """Write the JSON atomically (a temporary file renamed into place)."""
+        path = Path(path)
+        atomic_write(path, (self.to_json() + "\n").encode("utf-8"))
+        return path
+
+
 @dataclass(frozen=True, eq=False)
-class Simulation:
+class Simulation(_Report):
     """What ``rlcli.api.simulate`` returns: the episodes' outcomes, their summary and V^π.
 
     Attributes:
@@ -113,10 +154,6 @@ class Simulation:
     episode: Episode | None
     wall_time_s: float
 
-    @property
-    def seed(self) -> int:
-        return self.spec.seed
-
     def return_estimate(self) -> tuple[float, list[float] | None]:
         """Mean discounted return and its 95% confidence interval."""
         return confidence_interval(self.outcomes.discounted_return)
@@ -136,19 +173,10 @@ class Simulation:
         }
 
     def to_dict(self) -> dict[str, Any]:
-        m = self.model
         mean, ci = self.return_estimate()
         mean_u, ci_u = self.undiscounted_estimate()
         out: dict[str, Any] = {
-            "rlcli_version": __version__,
-            "name": self.spec.name,
-            "problem": self.spec.problem.kind,
-            "policy_source": self.policy_source,
-            "seed": self.seed,
-            "episodes": self.episodes,
-            "max_steps": self.max_steps,
-            "discount": m.discount,
-            "horizon": "infinite" if m.horizon is None else m.horizon,
+            **self._header(),
             "mean_return": mean,
             "return_ci95": ci,
             "mean_undiscounted_return": mean_u,
@@ -181,17 +209,6 @@ class Simulation:
             "undiscounted_return": e.undiscounted_return,
             "end": e.end,
         }
-
-    def to_json(self) -> str:
-        """One top-level key per line, as ``rlcli solve`` writes results."""
-        return json_lines(self.to_dict())
-
-    def write(self, path: str | Path) -> Path:
-        """Write the JSON atomically (a temporary file renamed into place)."""
-        path = Path(path)
-        atomic_write(path, (self.to_json() + "\n").encode("utf-8"))
-        return path
-
 
 def simulate(
     spec: RunSpec,
@@ -291,7 +308,7 @@ def play_episode(
 
 
 @dataclass(frozen=True, eq=False)
-class LQSimulation:
+class LQSimulation(_Report):
     """``rlcli simulate`` on an lqr problem: episodes of u = −Kx (+ σ⊙z for a Gaussian policy)
     on x_{k+1} = A_kx_k + B_ku_k + w_k, their discounted costs beside the exact expected cost.
 
@@ -318,27 +335,14 @@ class LQSimulation:
     exact_cost: float
     wall_time_s: float
 
-    @property
-    def seed(self) -> int:
-        return self.spec.seed
-
     def cost_estimate(self) -> tuple[float, list[float] | None]:
         """Mean discounted cost and its 95% confidence interval."""
         return confidence_interval(self.costs)
 
     def to_dict(self) -> dict[str, Any]:
-        m = self.model
         mean, ci = self.cost_estimate()
         return {
-            "rlcli_version": __version__,
-            "name": self.spec.name,
-            "problem": self.spec.problem.kind,
-            "policy_source": self.policy_source,
-            "seed": self.seed,
-            "episodes": self.episodes,
-            "max_steps": self.max_steps,
-            "discount": m.discount,
-            "horizon": "infinite" if m.horizon is None else m.horizon,
+            **self._header(),
             "steps": self.steps,
             ("gains" if self.gain.ndim == 3 else "gain"): self.gain.tolist(),
             "std": self.std.tolist(),
@@ -348,14 +352,6 @@ class LQSimulation:
             "mean_final_state": self.final_states.mean(axis=0).tolist(),
             "wall_time_s": round(self.wall_time_s, 6),
         }
-
-    def to_json(self) -> str:
-        return json_lines(self.to_dict())
-
-    def write(self, path: str | Path) -> Path:
-        path = Path(path)
-        atomic_write(path, (self.to_json() + "\n").encode("utf-8"))
-        return path
 
 
 def simulate_lq(spec: RunSpec, model: LQModel, K: np.ndarray, std: np.ndarray,
