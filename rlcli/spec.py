@@ -80,10 +80,10 @@ class LinearPolicy(Strict):
     K: MatrixData = Field(description="Gain, m×n; or a list of N matrices K_k (finite horizon).")
 
 
-Policy = Annotated[
-    UniformPolicy | DeterministicPolicy | StochasticPolicy | ResultPolicy | LinearPolicy,
-    Field(discriminator="kind"),
-]
+# The policies a finite MDP takes (π(u | x) by kind); also the learners' initial and behaviour
+# policies.
+FinitePolicy = UniformPolicy | DeterministicPolicy | StochasticPolicy | ResultPolicy
+Policy = Annotated[FinitePolicy | LinearPolicy, Field(discriminator="kind")]
 
 
 class RunSpec(Strict):

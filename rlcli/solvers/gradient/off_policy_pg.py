@@ -27,16 +27,7 @@ from pydantic import Field
 
 from ...errors import Issue, SpecError
 from ...models import FiniteMDP, LQModel, Model
-from ...spec import (
-    DeterministicPolicy,
-    Matrix,
-    Real,
-    ResultPolicy,
-    StochasticPolicy,
-    Strict,
-    UniformPolicy,
-    Vector,
-)
+from ...spec import FinitePolicy, Matrix, Real, Strict, Vector
 from ..base import FINITE, LQ
 from .driver import Agent, Algorithm, Context, Improvement, gradient_learner, read_gain, read_std
 from .estimators import Baseline, baseline_values, learn_baseline, score_gradient
@@ -63,8 +54,7 @@ class GaussianBehavior(Strict):
         None, description=f"σ_β (default: {WIDEN}× the current σ).")
 
 
-Behavior = Annotated[EpsilonSoft | UniformPolicy | DeterministicPolicy | StochasticPolicy
-                     | ResultPolicy | GaussianBehavior, Field(discriminator="kind")]
+Behavior = Annotated[EpsilonSoft | FinitePolicy | GaussianBehavior, Field(discriminator="kind")]
 
 
 class Config(GradientConfig, CriticRate):

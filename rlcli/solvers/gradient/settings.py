@@ -15,16 +15,7 @@ from pydantic import BeforeValidator, Field, field_validator
 
 from ...defaults import MAX_STEPS
 from ...schedules import ConstantSchedule, Schedule, check_range
-from ...spec import (
-    DeterministicPolicy,
-    Matrix,
-    Real,
-    ResultPolicy,
-    StochasticPolicy,
-    Strict,
-    UniformPolicy,
-    Vector,
-)
+from ...spec import FinitePolicy, Matrix, Real, Strict, Vector
 from ..base import Budget, EpisodicConfig
 
 Positive = Annotated[Real, Field(gt=0.0)]
@@ -38,7 +29,7 @@ class SoftmaxActor(Strict):
     kind: Literal["softmax"]
     temperature: Annotated[Real, Field(ge=1e-3, le=1e3)] = Field(
         1.0, description="τ ∈ [0.001, 1000] of exp(θ/τ) (∇ ln π scales as 1/τ).")
-    initial: UniformPolicy | DeterministicPolicy | StochasticPolicy | ResultPolicy | None = Field(
+    initial: FinitePolicy | None = Field(
         None, discriminator="kind",
         description="The policy at the start, as a `policy:` section: a policy-gradient result "
                     "goes on from its θ; any other policy π0 starts at θ = τ ln((1 − 0.001)π0 "
