@@ -347,7 +347,7 @@ def _update(ctx: Context, agent: Agent, algorithm: Algorithm) -> dict[str, Any]:
     batch = collect(ctx.env, algorithm.act(ctx, agent), count, config.max_steps, agent.rng,
                     ends_problem=isinstance(ctx.model, LQModel))
     _ensure_bounded(ctx, agent, batch)
-    discounted, _ = batch.episode_returns(ctx.gamma)
+    discounted = batch.discounted_returns(ctx.gamma)
     improvement = algorithm.improve(ctx, agent, batch)
     if not np.isfinite(agent.theta).all():
         raise SolverError("numerical breakdown: the policy's parameters overflowed; lower the "

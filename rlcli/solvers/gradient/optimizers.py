@@ -9,12 +9,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
-def clip_norm(g: np.ndarray, max_norm: float | None) -> tuple[np.ndarray, float]:
-    """(g scaled down to norm ``max_norm`` if it is longer, ‖g‖ before clipping)."""
+def clip_norm(g: np.ndarray, max_norm: float | None) -> np.ndarray:
+    """g scaled down to norm ``max_norm`` if it is longer."""
+    if max_norm is None:
+        return g
     norm = float(np.linalg.norm(g))
-    if max_norm is not None and norm > max_norm:
-        return g * (max_norm / norm), norm
-    return g, norm
+    return g * (max_norm / norm) if norm > max_norm else g
 
 
 @dataclass
@@ -31,7 +31,7 @@ class Ascent:
     t: int = 0
 
     def step(self, theta: np.ndarray, g: np.ndarray, alpha: float) -> np.ndarray:
-        g, _ = clip_norm(g, self.max_norm)
+        g = clip_norm(g, self.max_norm)
         if self.kind == "sgd":
             return theta + alpha * g
         if self.m is None or self.v is None:

@@ -58,9 +58,9 @@ class Batch:
         """γ^k for each row k, (T, 1)."""
         return (gamma ** np.arange(len(self.r)))[:, None]
 
-    def episode_returns(self, gamma: float) -> tuple[np.ndarray, np.ndarray]:
-        """(discounted return G_0, sum of rewards) of each episode."""
-        return (self.discounts(gamma) * self.r).sum(axis=0), self.r.sum(axis=0)
+    def discounted_returns(self, gamma: float) -> np.ndarray:
+        """The discounted return G_0 of each episode."""
+        return (self.discounts(gamma) * self.r).sum(axis=0)
 
 
 def collect(env: Env, act: Act, episodes: int, max_steps: int, rng: np.random.Generator,
