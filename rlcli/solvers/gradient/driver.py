@@ -178,8 +178,11 @@ def _deterministic(config: GradientConfig) -> bool:
 def actor_fits(model: Model, config: GradientConfig, directory: Path | None = None) -> None:
     """The actor follows the model and the algorithm — softmax on a finite MDP; on lqr the
     Gaussian for the stochastic policy gradients, the deterministic linear policy for dpg — and
-    its gains, σ and initial policy fit the model."""
-    actor = default_actor(model, config)
+    its gains, σ and initial policy fit the model (by building it, as ``learn`` will)."""
+    _policy(model, config, directory)
+
+
+def _ensure_kind(model: Model, config: GradientConfig, actor: Any) -> None:
     if isinstance(model, FiniteMDP):
         fits = "softmax"
     else:
@@ -189,11 +192,6 @@ def actor_fits(model: Model, config: GradientConfig, directory: Path | None = No
             ("dpg" if _deterministic(config) else f"{getattr(config, 'algorithm', '')} on lqr")
         raise SpecError([Issue(("solver", "actor", "kind"),
                                f"a {actor.kind} actor does not fit {what}; use {fits}")])
-    if isinstance(model, LQModel):
-        read_gain(model, actor.initial_gain, ("solver", "actor", "initial_gain"))
-        _std(model, actor)
-    elif isinstance(model, FiniteMDP):
-        _initial_theta(model, actor, directory)
 
 
 def read_gain(model: LQModel, value: Any, path: tuple[str, ...]) -> np.ndarray:
@@ -265,8 +263,10 @@ def _numeric(value: Any) -> bool:
 
 def _policy(model: Model, config: GradientConfig,
             directory: Path | None) -> tuple[Policy, np.ndarray, Callable[..., Any]]:
-    """(π_θ, θ at the start, θ -> Exact) for the model and the actor."""
+    """(π_θ, θ at the start, θ -> Exact) for the model and the actor; a located SpecError where
+    the actor does not fit."""
     actor = default_actor(model, config)
+    _ensure_kind(model, config, actor)
     if isinstance(model, FiniteMDP):
         assert isinstance(actor, SoftmaxActor)
         soft = Softmax(model.available.T.copy(), actor.temperature)
@@ -290,9 +290,8 @@ def learn(model: Model, config: GradientConfig, task: Task, algorithm: Algorithm
     """Run ``config.seeds`` learners for the budget, update by update, and score the result."""
     if isinstance(model, FiniteMDP):
         ensure_episodes_start(model)
-    actor_fits(model, config, task.directory)
-    _ensure_batches_fit(model, config)
     policy, theta0, exact = _policy(model, config, task.directory)
+    _ensure_batches_fit(model, config)
     by_steps, total = config.budget()
     assert isinstance(model, FiniteMDP | LQModel)
     ctx = Context(model, environment(model), policy, model.discount, config, exact, total,
