@@ -32,7 +32,7 @@ def baseline_values(agent: Agent, batch: Batch, kind: Baseline) -> np.ndarray | 
     return 0.0
 
 
-def learn_baseline(ctx: Context, agent: Agent, batch: Batch, kind: Baseline,
+def learn_baseline(agent: Agent, batch: Batch, kind: Baseline,
                    targets: np.ndarray, rate: float) -> None:
     """After the update: the running mean of the targets, or the critic's regression on them."""
     k, e = batch.samples()

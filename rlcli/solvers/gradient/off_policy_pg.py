@@ -183,7 +183,7 @@ def improve(ctx: Context, agent: Agent, batch: Batch) -> Improvement:
     weights = batch.discounts(ctx.gamma) * prefix * (G - b)
     g = score_gradient(ctx, agent, batch, weights)
     ctx.step_actor(agent, g)
-    learn_baseline(ctx, agent, batch, config.baseline, rho * G, config.critic_rate)
+    learn_baseline(agent, batch, config.baseline, rho * G, config.critic_rate)
     W = prefix[-1] if len(prefix) else np.ones(batch.episodes)
     ess = float(W.sum() ** 2 / (W**2).sum()) if (W > 0).any() else 0.0
     return Improvement(g, {"effective_sample_size": ess,

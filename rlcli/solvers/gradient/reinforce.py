@@ -40,7 +40,7 @@ def improve(ctx: Context, agent: Agent, batch: Batch) -> Improvement:
     b = baseline_values(agent, batch, config.baseline)
     g = score_gradient(ctx, agent, batch, batch.discounts(ctx.gamma) * (G - b))
     ctx.step_actor(agent, g)
-    learn_baseline(ctx, agent, batch, config.baseline, G, config.critic_rate)
+    learn_baseline(agent, batch, config.baseline, G, config.critic_rate)
     return Improvement(g)
 
 
