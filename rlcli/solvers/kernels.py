@@ -393,7 +393,9 @@ def certified_sweeps(
     watch = FloorWatch()
     for k in range(1, config.max_iterations + 1):
         BV = backup(V)
-        if not np.isfinite(BV[live]).all():  # e.g. rewards near 1e308: no sweep can recover
+        # rewards near 1e308 overflow V, and no sweep can recover; min and max see any inf or
+        # NaN (they propagate NaN) without an n-sized temporary on this hot path
+        if len(BV) and not (np.isfinite(BV.min()) and np.isfinite(BV.max())):
             raise SolverError("numerical breakdown: the values overflowed to non-finite numbers; "
                               "rescale the problem (rewards, costs, matrices, initial state)")
         estimate, bound = certify(V, BV, c, live)
