@@ -287,10 +287,14 @@ def _solve_one(path: Path, target: Path | None, solver: str | None, overrides: l
                 from .render import render
 
                 render(result, Console())
-            if result.exit_code:
-                prefix = f"{path}: " if many else ""
+            prefix = f"{path}: " if many else ""
+            if result.solution.interrupted or not result.converged:
                 why = "" if result.solution.interrupted else "not converged: "
                 _stderr(f"{prefix}{why}{result.solution.message}")
+            for verdict in result.verdicts:
+                if not verdict.passed:
+                    _stderr(f"{prefix}expectation failed: "
+                            f"{verdict.describe(result.spec.solver.algorithm)}")
             return result.exit_code, text
     except typer.Exit as exc:
         return exc.exit_code, None
@@ -304,6 +308,9 @@ def validate(specs: Annotated[list[Path], typer.Argument(help="Spec files to che
     worst = 0
     for path in specs:
         try:
+            if path.suffix in (".yaml", ".yml") and _is_study(path):
+                _validate_study(path)
+                continue
             loaded = load(path)
             model = prepare(loaded).model
         except KeyboardInterrupt:
@@ -318,6 +325,21 @@ def validate(specs: Annotated[list[Path], typer.Argument(help="Spec files to che
             f"solver {loaded.spec.solver.algorithm}"
         )
     raise typer.Exit(worst)
+
+
+def _is_study(path: Path) -> bool:
+    from .compare.study import is_study
+
+    return is_study(path)
+
+
+def _validate_study(path: Path) -> None:
+    """A comparison file: it and every spec of its runs, as `rlcli compare` would check them."""
+    from .compare.study import from_file
+
+    plan = from_file(path)
+    print(f"{path}: ok — comparison of {len(plan.variants)} runs × {plan.seeds} seeds "
+          f"({len(plan.tasks)} solves)")
 
 
 @app.command()
@@ -377,6 +399,175 @@ def simulate(
             from .render.simulate import render as render_simulation
 
             render_simulation(result, Console())
+
+
+def _names(text: str | None) -> list[str]:
+    return [] if text is None else [t.strip() for t in text.split(",") if t.strip()]
+
+
+@app.command()
+def compare(
+    inputs: Annotated[
+        list[Path],
+        typer.Argument(help="Spec files, or one comparison file (a YAML mapping with runs:).",
+                       show_default=False, metavar="SPEC... | STUDY.yaml"),
+    ],
+    solver: Annotated[str | None, typer.Option(
+        "--solver", metavar="A,B,...", help="Run each spec with each of these algorithms.")] = None,
+    seeds: Annotated[int | None, typer.Option(
+        help="Seeds per run (default: the comparison file's, else 10).")] = None,
+    grid: Annotated[list[str] | None, typer.Option(
+        "--grid", metavar="KEY=V1,V2,...",
+        help="Run every value of a dotted key (repeatable: the Cartesian product).")] = None,
+    set_: SetOption = None,
+    metrics: Annotated[str | None, typer.Option(
+        "--metrics", metavar="M1,M2,...",
+        help="The measures to report; the first ranks the runs (default: all measured).")] = None,
+    jobs: Annotated[int | None, typer.Option(
+        "--jobs", "-j", help="Runs at a time (default: the machine's cores).")] = None,
+    backend: Annotated[str, typer.Option(
+        help="process (a local process pool) or ray (rlcli[ray]).")] = "process",
+    address: Annotated[str | None, typer.Option(
+        help="--backend ray: the address of an existing Ray cluster.")] = None,
+    cache: Annotated[Path | None, typer.Option(
+        metavar="DIR", help="Keep each run's result here; run again only what changed.")] = None,
+    baseline: Annotated[Path | None, typer.Option(
+        metavar="FILE", help="A comparison JSON: exit 4 on a significant regression.")] = None,
+    output: Annotated[Path | None, typer.Option(
+        "--output", "-o", metavar="FILE", help="Write the comparison as JSON.")] = None,
+    csv: Annotated[Path | None, typer.Option(
+        "--csv", metavar="FILE", help="Write (run, seed, metric, value) rows.")] = None,
+    markdown: Annotated[Path | None, typer.Option(
+        "--markdown", metavar="FILE", help="Write a Markdown table (a CI job summary).")] = None,
+    plot: Annotated[Path | None, typer.Option(
+        "--plot", metavar="FILE",
+        help="Draw curves, IQM intervals and a performance profile (.png/.svg/.pdf; "
+             "rlcli[plot]).")] = None,
+    json_: Annotated[bool, typer.Option("--json", help="Print the JSON comparison.")] = False,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No tables, no progress.")] = False,
+) -> None:
+    """Run specs × solvers × settings over many seeds and compare them: mean and IQM with 95%
+    CIs, probability of improvement, ranks, learning curves; gate CI with expect: (exit 4).
+
+    Every run is an ordinary `rlcli solve` of its spec with seed i. Ctrl-C stops the runs: what
+    finished is reported and written, and the exit code is 130.
+    """
+    _stop_on_sigterm()
+    with _guard():
+        plan, baseline_data = _compare_plan(inputs, _names(solver), grid or [], set_ or [],
+                                            seeds, _names(metrics), backend, jobs,
+                                            (output, csv, markdown, plot), baseline)
+        from .compare.session import compare as run_comparison
+        from .render.compare import ProgressBar
+
+        bar = ProgressBar(plan, plan.metrics[0] if plan.metrics else None) \
+            if not (quiet or json_) else None
+        try:
+            comparison = run_comparison(plan, backend=backend, jobs=jobs, address=address,
+                                        cache=cache, baseline=baseline_data, on_done=bar)
+        finally:
+            if bar is not None:
+                bar.stop()
+        _write_comparison(comparison, output, csv, markdown, plot)
+        if json_:
+            sys.stdout.write(comparison.to_json() + "\n")
+        elif not quiet:
+            from rich.console import Console
+
+            from .render.compare import render as render_comparison
+
+            render_comparison(comparison, Console())
+        if quiet or json_:
+            for line in comparison.failures():
+                _stderr(line)
+        if comparison.interrupted:
+            _stderr("interrupted: the runs that finished are reported")
+        raise typer.Exit(comparison.exit_code)
+
+
+def _stop_on_sigterm() -> None:
+    """SIGTERM stops a comparison as Ctrl-C does: what finished is reported and written."""
+    import signal
+    from contextlib import suppress
+
+    def handler(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    with suppress(ValueError):  # not the main thread (a test runner's worker): leave it
+        signal.signal(signal.SIGTERM, handler)
+
+
+def _compare_plan(inputs: list[Path], solvers: list[str], grid: list[str], sets: list[str],
+                  seeds: int | None, metrics: list[str], backend: str, jobs: int | None,
+                  files: tuple[Path | None, ...], baseline: Path | None) -> tuple[Any, Any]:
+    """Check the command line and load every run (nothing runs if anything is wrong)."""
+    from dataclasses import replace
+
+    from .compare import study
+    from .compare.report import read_baseline
+    from .compare.session import BACKENDS
+    from .errors import Issue, SpecError, did_you_mean
+    from .spec import MEASURES
+
+    output, csv, markdown, plot = files
+    problems = []
+    if backend not in BACKENDS:
+        problems.append(f"--backend {backend}: one of {', '.join(BACKENDS)}"
+                        f"{did_you_mean(backend, BACKENDS)}")
+    if jobs is not None and jobs < 1:
+        problems.append(f"--jobs {jobs}: at least 1")
+    if seeds is not None and not 1 <= seeds <= study.MAX_SEEDS:
+        problems.append(f"--seeds {seeds}: between 1 and {study.MAX_SEEDS}")
+    for m in metrics:
+        if m not in MEASURES:
+            problems.append(f"--metrics: unknown measure '{m}'{did_you_mean(m, MEASURES)} "
+                            f"(one of: {', '.join(MEASURES)})")
+    for flag, path in (("--output", output), ("--csv", csv), ("--markdown", markdown),
+                       ("--plot", plot)):
+        if path is not None and not path.parent.is_dir():
+            problems.append(f"{flag} {path}: no such directory {path.parent}")
+    if plot is not None:
+        import importlib.util
+
+        from .render.plot import FORMATS, INSTALL
+
+        if plot.suffix.lower() not in FORMATS:
+            problems.append(f"--plot {plot}: the suffix must be .png, .svg or .pdf")
+        elif importlib.util.find_spec("matplotlib") is None:
+            problems.append(f"--plot needs matplotlib: {INSTALL}")
+    if problems:
+        raise SpecError([Issue((), p) for p in problems])
+    studies = [p for p in inputs if p.suffix in (".yaml", ".yml") and study.is_study(p)]
+    if studies and len(inputs) > 1:
+        raise SpecError([Issue((), f"{studies[0]}: a comparison file is compared alone; "
+                                   "list its specs under its runs:")])
+    if studies and (solvers or grid):
+        raise SpecError([Issue((), f"{studies[0]}: with a comparison file, give solvers and "
+                                   "grids in the file (runs: solver; grid:)")])
+    if studies:
+        plan = study.from_file(studies[0], seeds=seeds, sets=sets)
+    else:
+        plan = study.from_arguments(inputs, solvers, grid, sets, seeds or study.DEFAULT_SEEDS)
+    if metrics:
+        plan = replace(plan, metrics=tuple(metrics))
+    return plan, None if baseline is None else read_baseline(baseline)
+
+
+def _write_comparison(comparison: Any, output: Path | None, csv: Path | None,
+                      markdown: Path | None, plot: Path | None) -> None:
+    """Each file written atomically (no half-written file, whatever happens)."""
+    from .result import atomic_write
+
+    if output is not None:
+        atomic_write(output, (comparison.to_json() + "\n").encode("utf-8"))
+    if csv is not None:
+        atomic_write(csv, comparison.to_csv().encode("utf-8"))
+    if markdown is not None:
+        atomic_write(markdown, comparison.to_markdown().encode("utf-8"))
+    if plot is not None:
+        from .render.plot import write_plot
+
+        write_plot(comparison.to_dict(), plot)
 
 
 @app.command()

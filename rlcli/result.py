@@ -11,6 +11,7 @@ import json
 import os
 import tempfile
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -19,6 +20,7 @@ import numpy as np
 from . import __version__
 from .errors import RlcliError
 from .models import FiniteMDP, LQModel, Model, NumberedNames
+from .scores import Verdict, check, measures_of
 from .solvers.base import Solution
 from .spec import RunSpec
 
@@ -48,12 +50,22 @@ class Result:
 
     @property
     def exit_code(self) -> int:
-        """0 when the solver met its criterion; 130 when interrupted; 3 when it did not
-        (``max_iterations``, its time limit, or its bound stuck at the rounding floor above the
-        tolerance)."""
+        """0 when the solver met its criterion; 130 when interrupted; 4 when an ``expect:``
+        threshold failed; else 3 when the solver did not meet its criterion
+        (``max_iterations``, its time limit, or its bound stuck at the rounding floor above
+        the tolerance)."""
         if self.solution.interrupted:
             return 130
+        if any(not v.passed for v in self.verdicts):
+            return 4
         return 0 if self.solution.converged else 3
+
+    @cached_property
+    def verdicts(self) -> list[Verdict]:
+        """The spec's ``expect:`` thresholds checked against this result's measures."""
+        if not self.spec.expect:
+            return []
+        return check(self.spec.expect, measures_of(self._layout()))
 
     @property
     def finite(self) -> FiniteMDP:
@@ -93,7 +105,14 @@ class Result:
         }
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON result (contract §4), laid out for the model's family."""
+        """The JSON result (contract §4), laid out for the model's family; with ``expect:``,
+        the checked thresholds last."""
+        out = self._layout()
+        if self.spec.expect:
+            out["expectations"] = [v.to_dict() for v in self.verdicts]
+        return out
+
+    def _layout(self) -> dict[str, Any]:
         return self._lq_dict() if self.model.family == "lq" else self._finite_dict()
 
     def _finite_dict(self) -> dict[str, Any]:

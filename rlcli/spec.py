@@ -12,9 +12,19 @@ in ``rlcli.problems``. Both report ``Issue``s at paths into the document.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import Annotated, Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, WithJsonSchema
+from pydantic import (
+    AfterValidator,
+    BaseModel,
+    ConfigDict,
+    Field,
+    WithJsonSchema,
+    model_validator,
+)
+
+from .errors import did_you_mean
 
 
 class Strict(BaseModel):
@@ -86,6 +96,70 @@ FinitePolicy = UniformPolicy | DeterministicPolicy | StochasticPolicy | ResultPo
 Policy = Annotated[FinitePolicy | LinearPolicy, Field(discriminator="kind")]
 
 
+# `expect:` — thresholds on the measures a result is judged by (README, "CI gates"). Every
+# solver family reports its answer under these names; ``rlcli.scores`` reads them out of a
+# result and checks the thresholds.
+@dataclass(frozen=True)
+class Measure:
+    description: str
+    higher_is_better: bool
+
+
+MEASURES: dict[str, Measure] = {
+    "optimality_ratio": Measure(
+        "learners: V^π(p(x0)) / V*(p(x0)) on finite MDPs (where V* > 0), optimal / learned cost "
+        "on lqr; 1 is optimal", True),
+    "policy_value": Measure("learners: the exact value of the learned policy at p(x0)", True),
+    "greedy_value": Measure("policy gradients: the exact value of π_θ's greedy policy", True),
+    "optimal_fraction": Measure(
+        "learners: share of reachable states where the greedy input is optimal", True),
+    "q_error": Measure("tabular control: ‖Q − Q*‖∞ over the reachable pairs", False),
+    "value_error": Measure("prediction: ‖V − V^π‖∞ over the states π reaches", False),
+    "gain_error": Measure("lqr learners: ‖K − K*‖_F / ‖K*‖_F", False),
+    "policy_cost": Measure("lqr learners: the infinite-horizon cost of u = −Kx", False),
+    "expected_cost": Measure("lqr exact solvers: the expected cost from x0", False),
+    "final_return": Measure(
+        "learners: mean sampled return over the last 10% of the learning curve", True),
+    "iterations": Measure("sweeps, episodes (tabular) or updates (policy gradients)", False),
+    "error_bound": Measure(
+        "exact solvers: the certified bound on ‖V − V*‖∞; learners: their measured error", False),
+    "converged": Measure("1 if the solver met its tolerance or spent its budget, else 0", True),
+    "wall_time_s": Measure("seconds the solve took", False),
+}
+
+
+def _known(name: str) -> str:
+    if name not in MEASURES:
+        raise ValueError(f"unknown measure '{name}'{did_you_mean(name, MEASURES)} "
+                         f"(one of: {', '.join(MEASURES)})")
+    return name
+
+
+MeasureName = Annotated[str, AfterValidator(_known)]
+Statistic = Literal["mean", "iqm", "median", "min", "max"]
+
+
+class Threshold(Strict):
+    """``{at_least: a}``, ``{at_most: b}`` or both; with several seeds (``rlcli compare``) the
+    ``statistic`` over the seeds is what is checked (default their mean)."""
+
+    at_least: Real | None = None
+    at_most: Real | None = None
+    statistic: Statistic = Field("mean", description="Over the seeds of a comparison.")
+
+    @model_validator(mode="after")
+    def _bounded(self) -> Threshold:
+        if self.at_least is None and self.at_most is None:
+            raise ValueError("give at_least, at_most or both")
+        if (self.at_least is not None and self.at_most is not None
+                and self.at_least > self.at_most):
+            raise ValueError(f"at_least {self.at_least:g} is above at_most {self.at_most:g}")
+        return self
+
+
+Expect = dict[MeasureName, Threshold]
+
+
 class RunSpec(Strict):
     """A whole spec file (contract §1). ``problem`` and ``solver`` hold the validated models of
     their kind and algorithm; ``rlcli.api.load`` validates them section by section."""
@@ -96,5 +170,7 @@ class RunSpec(Strict):
     problem: Any = Field(description="One of the problem kinds (discriminator: kind).")
     solver: Any = Field(None, description="One of the solvers (discriminator: algorithm).")
     policy: Policy | None = None
+    expect: Expect | None = Field(
+        None, description="Thresholds on measures: exit code 4 when one fails (README, CI gates).")
 
 

@@ -21,6 +21,7 @@ TAGS = ("kind", "algorithm")
 
 def issues_from(error: ValidationError, data: Any, root: type[BaseModel]) -> list[Issue]:
     issues: dict[tuple[Any, ...], list[str]] = {}
+    about_keys: set[tuple[Any, ...]] = set()
     for e in error.errors(include_url=False):
         path = _document_path(e["loc"], data, keep_last=e["type"] == "missing")
         if e["type"] in ("union_tag_invalid", "union_tag_not_found"):  # point at the tag itself
@@ -29,11 +30,13 @@ def issues_from(error: ValidationError, data: Any, root: type[BaseModel]) -> lis
         seen = issues.setdefault(path, [])
         if message not in seen:
             seen.append(message)
+        if e["loc"][-1:] == ("[key]",):  # a mapping key that failed its own check
+            about_keys.add(path)
     return [
         Issue(
             path,
             " or ".join(msgs) if len(msgs) > 1 else msgs[0],
-            key=msgs[0].startswith("unknown key"),
+            key=msgs[0].startswith("unknown key") or path in about_keys,
         )
         for path, msgs in issues.items()
     ]

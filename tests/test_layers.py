@@ -18,8 +18,9 @@ LAYERS = [
     ["models", "linear_systems", "sampler", "envs"],
     ["problems"],
     ["solvers"],
-    ["result"],
+    ["result", "scores"],
     ["simulate", "api"],
+    ["compare"],
     ["render", "examples"],
     ["cli", "__init__", "__main__"],
 ]

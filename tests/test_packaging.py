@@ -26,10 +26,12 @@ def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 def test_wheel_contains_every_example_spec(wheel: Path) -> None:
     names = set(zipfile.ZipFile(wheel).namelist())
-    files = sorted((ROOT / "specs").iterdir())  # the specs and the array files some read
+    # The specs, the array files some read, and the comparison files in specs/studies.
+    files = sorted(p for p in (ROOT / "specs").rglob("*") if p.is_file())
     assert any(f.suffix != ".yaml" for f in files)
+    assert any(f.parent.name == "studies" for f in files)
     for spec in files:
-        assert f"rlcli/examples/{spec.name}" in names
+        assert f"rlcli/examples/{spec.relative_to(ROOT / 'specs').as_posix()}" in names
 
 
 def test_examples_work_from_the_installed_wheel(wheel: Path, tmp_path: Path) -> None:

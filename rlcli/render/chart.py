@@ -75,6 +75,8 @@ def line_chart(
     x_label: str = "iteration",
     y_label: str = "",
     x_values: Sequence[float] | np.ndarray | None = None,
+    bands: Mapping[str, tuple[Sequence[float] | np.ndarray, Sequence[float] | np.ndarray]]
+    | None = None,
 ) -> Text:
     """Render series as a braille line chart (2x4 dots per character cell).
 
@@ -82,14 +84,23 @@ def line_chart(
     number of plot rows. ``x_values`` (shared by all series, assumed the same order
     as the points) replaces the point index on the x axis. NaN/inf are skipped.
     With ``log_y`` negatives are dropped and exact zeros are drawn at the smallest
-    positive value present, noted by a "0 shown at floor" footnote.
+    positive value present, noted by a "0 shown at floor" footnote. ``bands`` maps a series'
+    name to its (low, high) curves, drawn dim in the series' colour beneath it.
     """
     import numpy as np
     from rich.text import Text
 
     floor: float | None = None
     prepared: list[tuple[int, np.ndarray, np.ndarray]] = []
-    for i, ys in enumerate(series.values()):
+    # Each drawn line's style: the series' colours, then their bands' (drawn first, beneath).
+    styles = [_PALETTE[i % len(_PALETTE)] for i in range(len(series))]
+    lines_y: list[tuple[int, Sequence[float] | np.ndarray]] = []
+    for i, name in enumerate(series):
+        for edge in (bands or {}).get(name, ()):
+            styles.append(f"dim {styles[i]}")
+            lines_y.append((len(styles) - 1, edge))
+    lines_y += list(enumerate(series.values()))
+    for i, ys in lines_y:
         y = np.asarray(ys, dtype=float).ravel()
         x = np.arange(y.size, dtype=float) if x_values is None else np.asarray(x_values, float)
         n = min(x.size, y.size)
@@ -173,7 +184,7 @@ def line_chart(
             zip(owner[r].tolist(), cell_bits[r].tolist(), strict=True), key=lambda t: t[0]
         ):
             chars = "".join(chr(0x2800 + b) if b else " " for _, b in run)
-            line.append(chars, style=_PALETTE[o % len(_PALETTE)] if o >= 0 else "")
+            line.append(chars, style=styles[o] if o >= 0 else "")
         lines.append(line)
     lines.append(Text(" " * lw + " └" + "─" * cols, style="dim"))
 

@@ -15,6 +15,7 @@ from rich.table import Table
 from rich.text import Text
 
 from ..result import Result
+from ..scores import smooth
 from .chart import histogram, line_chart
 from .grid import grid_picture
 
@@ -209,14 +210,6 @@ def convergence(result: Result) -> RenderableType | None:
 
 
 SMOOTHING_POINTS = 60  # the learning curve is averaged over windows of len/60 episodes
-
-
-def smooth(y: np.ndarray, window: int) -> np.ndarray:
-    """Moving average over ``window`` points (shorter at the start: a running mean there)."""
-    c = np.concatenate(([0.0], np.cumsum(y, dtype=float)))
-    k = np.arange(1, len(y) + 1)
-    lo = np.maximum(k - window, 0)
-    return (c[k] - c[lo]) / (k - lo)
 
 
 def learning(result: Result) -> RenderableType:

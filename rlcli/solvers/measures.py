@@ -96,3 +96,9 @@ def spread(values: list[float | None]) -> dict[str, Any]:
                "min": float(known.min()), "max": float(known.max())}
     out["undefined"] = len(values) - len(known)
     return out
+
+
+def ratio(value: float | None, optimal: float) -> float | None:
+    """V^π(p(x0)) / V*(p(x0)), 1 being optimal: defined where V* > 0 (a ratio of a negative
+    or zero optimum says nothing) and the policy's value exists."""
+    return None if value is None or not optimal > 0 else value / optimal

@@ -70,6 +70,7 @@ class Agent:
     returns: list[float] = field(default_factory=list)  # mean return of each batch
     objectives: list[float | None] = field(default_factory=list)  # exact J before each update
     episode_counts: list[int] = field(default_factory=list)  # episodes after each update
+    step_counts: list[int] = field(default_factory=list)  # environment steps after each update
 
 
 @dataclass(frozen=True, eq=False)
@@ -357,6 +358,7 @@ def _update(ctx: Context, agent: Agent, algorithm: Algorithm) -> dict[str, Any]:
     agent.returns.append(float(discounted.mean()))
     agent.objectives.append(before.objective)
     agent.episode_counts.append(agent.episodes)
+    agent.step_counts.append(agent.steps)
     g = improvement.gradient
     cosine = None
     if before.gradient is not None:
@@ -439,11 +441,12 @@ def _learning_curve(agents: list[Agent]) -> list[dict[str, Any]]:
     """Per update (over the updates every seed made): the sampled return and the exact J(θ) of
     the target policy before the update, as the mean (and standard deviation) over the seeds.
     Beyond TRACE_ROWS updates each row is the mean over a window of consecutive updates (the
-    ``update`` and ``episodes`` at its end), so a long run keeps at most TRACE_ROWS rows."""
+    ``update``, ``episodes`` and ``steps`` at its end), so a long run keeps at most TRACE_ROWS rows."""
     count = min(len(a.returns) for a in agents)
     R = np.array([a.returns[:count] for a in agents])
     J = np.array([[np.nan if v is None else v for v in a.objectives[:count]] for a in agents])
     E = np.array([a.episode_counts[:count] for a in agents], float)
+    S = np.array([a.step_counts[:count] for a in agents], float)
     window = max(1, -(-count // TRACE_ROWS))
     rows = []
     for end in range(window, count + window, window):
@@ -451,6 +454,7 @@ def _learning_curve(agents: list[Agent]) -> list[dict[str, Any]]:
         r, j = R[:, span].mean(axis=1), J[:, span].mean(axis=1)
         known = not np.isnan(j).any()
         rows.append({"update": span.stop, "episodes": float(E[:, span.stop - 1].mean()),
+                     "steps": float(S[:, span.stop - 1].mean()),
                      "return": float(r.mean()), "return_std": float(r.std()),
                      "objective": float(j.mean()) if known else None,
                      "objective_std": float(j.std()) if known else None})
@@ -514,7 +518,7 @@ def _score_softmax(model: FiniteMDP, policy: Softmax, theta: np.ndarray,
     mu = greedy(np.where(model.available, pi.T, -np.inf), live)
     greedy_value = start_value(model, policy_values(model, measures.one_hot(mu, model.n_actions)))
     optimal = float(model.initial @ ref.values)
-    ratio = value / optimal if value is not None and optimal > 0 else None
+    ratio = measures.ratio(value, optimal)
     Q = Bellman(model).q(np.nan_to_num(V)) if value is not None else None
     return {"pi": pi, "values": np.nan_to_num(V), "greedy": mu,
             "q_values": None if Q is None else np.where(model.available, Q, -np.inf),

@@ -357,8 +357,9 @@ def _control(model: FiniteMDP, seeds: list[_Seed], ref: shared.Reference,
                   **{k: shared.spread([r[k] for r in runs])
                      for k in ("policy_value", "q_error", "optimal_fraction")},
                   "runs": runs},
-        "optimal_value": optimal, "policy_value": best["policy_value"], "q_error": best["q_error"],
-        "optimal_fraction": best["optimal_fraction"],
+        "optimal_value": optimal, "policy_value": best["policy_value"],
+        "optimality_ratio": shared.ratio(best["policy_value"], optimal),
+        "q_error": best["q_error"], "optimal_fraction": best["optimal_fraction"],
         "episodes": int(seeds[0].counters[0]), "steps": int(seeds[0].counters[1]),
     }
     value = ("never terminates from p(x0)" if best["policy_value"] is None

@@ -1,0 +1,251 @@
+"""What a comparison runs: the variants (spec × solver × settings), each over N seeds.
+
+A comparison comes from the command line (``rlcli compare SPEC... --solver A,B --grid K=V1,V2``)
+or from a comparison file (``runs:``, ``seeds``, ``metrics``, ``expect``, validated like a spec,
+with located errors). Either way every variant is loaded and checked here, before anything runs,
+so bad input costs nothing (exit 2); each (variant, seed) becomes a ``Task`` — an ordinary
+``rlcli.solve`` of the spec with a seed — that any executor can run.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import json
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Annotated, Any
+
+import numpy as np
+from pydantic import Field, ValidationError
+
+from .. import __version__
+from ..api import Loaded, load, prepare
+from ..errors import Issue, SpecError
+from ..loader import Source, load_document, parse_override, read_text
+from ..solvers.base import MAX_SEEDS
+from ..spec import Count, Expect, MeasureName, Name, Strict
+from ..validation import issues_from
+
+DEFAULT_SEEDS = 10
+
+
+class StudyRun(Strict):
+    """One entry of ``runs:``: a spec (relative to the comparison file), and optionally
+    another solver, settings (``set``: dotted key -> value) and a label."""
+
+    spec: Name = Field(description="A spec file, relative to the comparison file.")
+    label: Name | None = Field(None, description="Its row's name (default: solver and settings).")
+    solver: Name | None = Field(None, description="Replace solver.algorithm.")
+    set: dict[Name, Any] = Field(default_factory=dict,
+                                 description="Dotted keys to override, as --set does.")
+
+
+class Study(Strict):
+    """A comparison file (README, "Comparing solvers")."""
+
+    name: str | None = None
+    description: str | None = None
+    runs: Annotated[list[StudyRun], Field(min_length=1)]
+    seeds: Annotated[Count, Field(le=MAX_SEEDS)] = Field(DEFAULT_SEEDS,
+                                                         description="Seeds per run.")
+    grid: dict[Name, Annotated[list[Any], Field(min_length=1)]] = Field(
+        default_factory=dict, description="Dotted key -> values: every run for each value.")
+    metrics: list[MeasureName] | None = Field(
+        None, description="The measures to report (default: all that the runs measure).")
+    expect: Expect | None = Field(None, description="Thresholds every run must meet.")
+
+
+@dataclass(frozen=True)
+class Task:
+    """One solve: variant ``run``'s ``index``-th seed. Plain data, so it pickles to a worker
+    process or a Ray task; ``key`` names its result in a cache."""
+
+    run: int
+    index: int
+    seed: int
+    spec: str
+    overrides: tuple[str, ...]
+    solver: str | None
+    key: str
+
+
+@dataclass(frozen=True)
+class Variant:
+    """A row of a comparison: one spec with one solver and one set of settings."""
+
+    problem: str  # the table it belongs to: the spec's name (and its problem settings)
+    label: str
+    spec: str
+    solver: str  # the algorithm that runs
+    overrides: tuple[str, ...]
+    seeds: tuple[int, ...]
+    expect: Expect = field(default_factory=dict)
+    tasks: tuple[Task, ...] = ()
+
+    @property
+    def id(self) -> str:
+        return f"{self.problem} / {self.label}"
+
+
+@dataclass(frozen=True)
+class Plan:
+    name: str | None
+    variants: tuple[Variant, ...]
+    seeds: int
+    metrics: tuple[str, ...] | None
+    source: str  # the comparison file, or "command line"
+
+    @property
+    def tasks(self) -> list[Task]:
+        return [t for v in self.variants for t in v.tasks]
+
+
+def seeds_of(seed: int, count: int) -> tuple[int, ...]:
+    """Seed i of a comparison: a 32-bit integer drawn from child i of ``SeedSequence(seed)`` —
+    the children the learners' own ``seeds: K`` spawn — so the runs are independent streams
+    and each is reproducible alone with ``rlcli solve SPEC --seed S``."""
+    children = np.random.SeedSequence(seed).spawn(count)
+    return tuple(int(c.generate_state(1)[0]) for c in children)
+
+
+def is_study(path: Path) -> bool:
+    """A comparison file is a YAML mapping with ``runs`` (a spec has ``problem``)."""
+    try:
+        data, _ = load_document(read_text(path), str(path))
+    except SpecError:
+        return False
+    return "runs" in data and "problem" not in data
+
+
+def from_arguments(specs: list[Path], solvers: list[str], grid: list[str], sets: list[str],
+                   seeds: int) -> Plan:
+    """``rlcli compare SPEC... --solver A,B --grid K=V1,V2 --set K=V``: the Cartesian product
+    of specs × solvers × grid values."""
+    axes = [_grid_axis(text) for text in grid]
+    entries = []
+    for spec in specs:
+        choices: list[str | None] = [*solvers] or [None]  # None: the spec's own
+        for solver in choices:
+            for values in itertools.product(*[[(k, v) for v in vs] for k, vs in axes]):
+                settings = [f"{k}={json.dumps(v)}" for k, v in values]
+                entries.append((str(spec), solver, [*sets, *settings], settings))
+    variants = [_variant(spec, solver, every, shown, None, None, seeds)
+                for spec, solver, every, shown in entries]
+    return Plan(None, tuple(_distinct(variants)), seeds, None, "command line")
+
+
+def from_file(path: Path, *, seeds: int | None = None, sets: list[str] | None = None) -> Plan:
+    """A comparison file, validated with located errors; ``seeds`` replaces its own, and
+    ``sets`` (``--set``) apply to every run after its own."""
+    data, source = load_document(read_text(path), str(path))
+    try:
+        study = Study.model_validate(data)
+    except ValidationError as exc:
+        raise source.error(issues_from(exc, data, Study)) from None
+    count = seeds or study.seeds
+    grid = [[(key, v) for v in values] for key, values in study.grid.items()]
+    variants = []
+    for i, run in enumerate(study.runs):
+        spec = path.parent / run.spec
+        if not spec.is_file():
+            raise source.error([Issue(("runs", i, "spec"), f"no such spec file: {spec}")])
+        for values in itertools.product(*grid):
+            own = [f"{k}={json.dumps(v)}" for k, v in [*run.set.items(), *values]]
+            try:
+                variants.append(_variant(str(spec), run.solver, [*own, *(sets or [])], own,
+                                         run.label, study.expect, count))
+            except SpecError as exc:
+                raise _located(exc, source, i, run, list(study.grid)) from None
+    return Plan(study.name, tuple(_distinct(variants)), count,
+                tuple(study.metrics) if study.metrics else None, str(path))
+
+
+def _grid_axis(text: str) -> tuple[str, list[Any]]:
+    """``KEY=V1,V2,...`` -> (KEY, [V1, V2, ...]), each value read as YAML."""
+    key, sep, values = text.partition("=")
+    if not sep or not key.strip() or not values.strip():
+        raise SpecError([Issue((), f"--grid {text}: expected KEY=V1,V2,... "
+                                   "(e.g. --grid solver.learning_rate=0.01,0.1)")])
+    return key.strip(), [parse_override(f"{key}={v}")[1] for v in values.split(",")]
+
+
+def _variant(spec: str, solver: str | None, sets: list[str], distinct: list[str],
+             label: str | None, expect: Expect | None, seeds: int) -> Variant:
+    """Load and check a variant as ``rlcli validate`` would, and make its tasks. Its label is
+    ``label``, else its algorithm and the settings in ``distinct`` (those that set it apart from
+    the other variants); settings of the problem make it another problem."""
+    loaded = load(spec, overrides=sets, solver=solver)
+    config = type(loaded.spec.solver)
+    if "seeds" in config.model_fields and loaded.spec.solver.seeds != 1:
+        # The comparison's seeds replace a learner's own: one learner per task.
+        sets = [*sets, "solver.seeds=1"]
+        loaded = load(spec, overrides=sets, solver=solver)
+    prepare(loaded)
+    algorithm = loaded.spec.solver.algorithm
+    problem = loaded.spec.name or Path(spec).stem
+    shaping = [s for s in distinct if s.startswith("problem.")]
+    if shaping:  # a variant that changes the problem is another problem
+        problem += f" ({', '.join(shaping)})"
+    own = [s for s in distinct if not s.startswith("problem.")]
+    name = label or " ".join([algorithm, *own])
+    seed_values = seeds_of(loaded.spec.seed, seeds)
+    variant = Variant(problem, name, spec, algorithm, tuple(sets), seed_values,
+                      {**(loaded.spec.expect or {}), **(expect or {})})
+    tasks = tuple(Task(-1, i, s, spec, tuple(sets), solver, cache_key(loaded, s))
+                  for i, s in enumerate(seed_values))
+    return replace(variant, tasks=tasks)
+
+
+def _distinct(variants: list[Variant]) -> list[Variant]:
+    """Number the variants (their tasks learn their index) and make labels unique per problem:
+    a second ``q_learning`` row on the same problem becomes ``q_learning #2``."""
+    out: list[Variant] = []
+    seen: dict[str, int] = {}
+    for i, v in enumerate(variants):
+        count = seen[v.id] = seen.get(v.id, 0) + 1
+        label = v.label if count == 1 else f"{v.label} #{count}"
+        tasks = tuple(Task(i, t.index, t.seed, t.spec, t.overrides, t.solver, t.key)
+                      for t in v.tasks)
+        out.append(replace(v, label=label, tasks=tasks))
+    return out
+
+
+def cache_key(loaded: Loaded, seed: int) -> str:
+    """A hash of the normalized spec (every default filled in, overrides applied) with this
+    seed, the contents of the arrays it reads, and rlcli's version."""
+    spec = loaded.spec.model_copy(update={"seed": seed}).model_dump(mode="json", warnings=False)
+    files = {}
+    for name in _files(spec):
+        where = (loaded.directory or Path()) / name
+        files[name] = hashlib.sha256(where.read_bytes()).hexdigest() if where.is_file() else None
+    text = json.dumps({"rlcli": __version__, "spec": spec, "files": files}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+
+def _files(node: Any) -> list[str]:
+    """The ``{file: NAME}`` arrays a normalized spec reads."""
+    if isinstance(node, dict):
+        if set(node) == {"file"} and isinstance(node["file"], str):
+            return [node["file"]]
+        return [f for v in node.values() for f in _files(v)]
+    if isinstance(node, list):
+        return [f for v in node for f in _files(v)]
+    return []
+
+
+def _located(exc: SpecError, study: Source, i: int, run: StudyRun, grid: list[str]) -> SpecError:
+    """A run's error about its ``set``, ``solver`` or the ``grid`` points at the comparison
+    file's line; errors inside the spec keep the spec's own location."""
+    flags: dict[str, tuple[str | int, ...]] = {f"--set {key}=": ("grid", key) for key in grid}
+    flags |= {f"--set {key}=": ("runs", i, "set", key) for key in run.set}
+    if run.solver is not None:
+        flags[f"--solver {run.solver}"] = ("runs", i, "solver")
+    lines = []
+    for line in exc.lines:
+        for flag, path in flags.items():
+            if line.startswith(flag) and ": " in line:
+                line = f"{study.locate(path)}: {line.split(': ', 1)[1]}"
+                break
+        lines.append(line)
+    return SpecError(exc.issues, lines=lines)

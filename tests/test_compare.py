@@ -1,0 +1,427 @@
+"""`rlcli compare` and `expect:` (README, "Comparing solvers" and "CI gates"): what a comparison
+runs (the product, seeds, a learner's own seeds), that every run is an ordinary solve (each
+reproducible alone with `rlcli solve --seed`), the same answers sequentially, on the process
+pool and from the cache, failures and interrupts kept apart from the other runs, the statistics
+it reports against direct computations, the files it writes, and the exit codes of its gates."""
+
+from __future__ import annotations
+
+import json
+import re
+import shutil
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from scipy import stats as scipy_stats
+from typer.testing import CliRunner
+
+from rlcli import api
+from rlcli.cli import app
+from rlcli.compare import report, session, study
+from rlcli.compare.runner import Outcome, execute
+from rlcli.errors import SpecError
+
+ROOT = Path(__file__).resolve().parent.parent
+SPECS = ROOT / "specs"
+Q_SPEC = SPECS / "learn_frozen_lake_q_learning.yaml"
+FAST = ["solver.episodes=300"]
+runner = CliRunner()
+
+
+def without_times(text: str) -> str:
+    return re.sub(r'"wall_time_s": [0-9.e+-]+', '"wall_time_s": 0', text)
+
+
+@pytest.fixture(scope="module")
+def small() -> report.Comparison:
+    """Two learners × 3 seeds on Frozen Lake, sequentially."""
+    plan = study.from_arguments([Q_SPEC], ["q_learning", "sarsa"], [], FAST, 3)
+    return session.compare(plan, jobs=1)
+
+
+# --- what runs ---------------------------------------------------------------------------
+
+
+def test_the_command_line_runs_the_product_of_specs_solvers_and_grid_values() -> None:
+    plan = study.from_arguments([Q_SPEC, SPECS / "frozen_lake_4x4.yaml"], [],
+                                ["solver.time_limit=100,200"], [], 2)
+    assert len(plan.variants) == 4 and len(plan.tasks) == 8
+    assert [v.id for v in plan.variants] == [
+        "frozen-lake-q-learning / q_learning solver.time_limit=100",
+        "frozen-lake-q-learning / q_learning solver.time_limit=200",
+        "frozen-lake-4x4 / modified_policy_iteration solver.time_limit=100",
+        "frozen-lake-4x4 / modified_policy_iteration solver.time_limit=200"]
+
+
+def test_seeds_are_spawned_children_of_the_spec_seed_and_shared_by_its_variants() -> None:
+    plan = study.from_arguments([Q_SPEC], ["q_learning", "sarsa"], [], FAST, 4)
+    a, b = plan.variants
+    assert a.seeds == b.seeds == study.seeds_of(0, 4)
+    children = np.random.SeedSequence(0).spawn(4)
+    assert list(a.seeds) == [int(c.generate_state(1)[0]) for c in children]
+    assert len(set(a.seeds)) == 4
+    assert study.seeds_of(0, 2) == study.seeds_of(0, 4)[:2]  # more seeds never change the first
+
+
+def test_a_learners_own_seeds_are_replaced_by_one_learner_per_task() -> None:
+    (variant,) = study.from_arguments([Q_SPEC], [], [], FAST, 2).variants
+    assert "solver.seeds=1" in variant.overrides  # the spec says seeds: 8
+    outcome = execute(variant.tasks[0])
+    assert json.loads(outcome.result or "")["seeds"]["count"] == 1
+
+
+def test_each_run_is_an_ordinary_solve_reproducible_alone_with_its_seed() -> None:
+    (variant,) = study.from_arguments([Q_SPEC], [], [], FAST, 2).variants
+    task = variant.tasks[1]
+    outcome = execute(task)
+    alone = api.solve(Q_SPEC, overrides=[*FAST, "solver.seeds=1"], seed=task.seed)
+    assert without_times(alone.to_json()) == without_times(outcome.result or "")
+    done = runner.invoke(app, ["solve", str(Q_SPEC), "--seed", str(task.seed), "--json",
+                               "--set", "solver.episodes=300", "--set", "solver.seeds=1"])
+    assert without_times(done.stdout.strip()) == without_times(outcome.result or "")
+
+
+def test_the_process_pool_gives_the_same_results_as_one_process(small: report.Comparison
+                                                                ) -> None:
+    pooled = session.compare(small.plan, jobs=2)
+    assert [o.task for o in pooled.outcomes] == [o.task for o in small.outcomes]
+    for a, b in zip(pooled.outcomes, small.outcomes, strict=True):
+        assert a.status == b.status == "ok"
+        assert without_times(a.result or "") == without_times(b.result or "")
+    strip = ("wall_time_s", "jobs")
+    assert _untimed(pooled.to_dict(), strip) == _untimed(small.to_dict(), strip)
+
+
+def _untimed(d: dict[str, Any], keys: tuple[str, ...]) -> Any:
+    text = without_times(json.dumps({k: v for k, v in d.items() if k not in keys}))
+    # The wall time is a measure too: drop it and its statistics everywhere.
+    data = json.loads(text)
+    data["aggregates"] = [a for a in data["aggregates"] if a["measure"] != "wall_time_s"]
+    return data
+
+
+def test_the_cache_runs_only_what_changed(tmp_path: Path) -> None:
+    plan = study.from_arguments([Q_SPEC], ["q_learning"], [], FAST, 2)
+    first = session.compare(plan, jobs=1, cache=tmp_path / "cache")
+    assert first.cache == (0, 2) and len(list((tmp_path / "cache").glob("*.json"))) == 2
+    again = session.compare(plan, jobs=1, cache=tmp_path / "cache")
+    assert again.cache == (2, 0) and all(o.cached for o in again.outcomes)
+    assert [o.result for o in again.outcomes] == [o.result for o in first.outcomes]
+    grown = study.from_arguments([Q_SPEC], ["q_learning", "sarsa"], [], FAST, 3)
+    mixed = session.compare(grown, jobs=1, cache=tmp_path / "cache")
+    assert mixed.cache == (2, 4)  # q_learning's first two seeds were kept
+
+
+def test_the_cache_key_follows_the_normalized_spec_and_the_arrays_read(tmp_path: Path) -> None:
+    for name in ("tabular_files.yaml", "tabular_files_P.npz", "tabular_files_R.csv"):
+        shutil.copy(SPECS / name, tmp_path / name)
+    spec = tmp_path / "tabular_files.yaml"
+    key = study.cache_key(api.load(spec), 1)
+    assert key == study.cache_key(api.load(spec, overrides=["solver.tolerance=1.0e-8"]), 1)
+    assert key != study.cache_key(api.load(spec), 2)
+    assert key != study.cache_key(api.load(spec, overrides=["solver.tolerance=1.0e-9"]), 1)
+    csv = tmp_path / "tabular_files_R.csv"
+    csv.write_text(csv.read_text().replace("4", "5"))
+    assert key != study.cache_key(api.load(spec), 1)
+
+
+def test_a_failed_run_is_recorded_and_the_others_finish(tmp_path: Path) -> None:
+    copy = tmp_path / "gone.yaml"
+    shutil.copy(Q_SPEC, copy)
+    plan = study.from_arguments([copy, Q_SPEC], ["q_learning"], [], FAST, 2)
+    copy.unlink()  # after the plan was checked: its runs fail, the others do not
+    result = session.compare(plan, jobs=2)
+    statuses = [o.status for o in result.outcomes]
+    assert statuses == ["failed", "failed", "ok", "ok"]
+    assert "no such file" in (result.outcomes[0].error or "")
+    assert result.exit_code == 1
+    assert any(line.startswith("run failed:") for line in result.failures())
+
+
+def test_an_interrupt_keeps_what_finished() -> None:
+    plan = study.from_arguments([Q_SPEC], ["q_learning"], [], FAST, 4)
+    seen: list[Outcome] = []
+
+    def stop_after_two(outcome: Outcome) -> None:
+        seen.append(outcome)
+        if len(seen) == 2:
+            raise KeyboardInterrupt
+
+    result = session.compare(plan, jobs=1, on_done=stop_after_two)
+    assert result.interrupted and result.exit_code == 130
+    assert [o.status for o in result.outcomes] == ["ok", "ok", "interrupted", "interrupted"]
+    data = result.to_dict()
+    assert data["interrupted"] is True
+    assert [a["n"] for a in data["aggregates"] if a["measure"] == "policy_value"] == [2]
+
+
+# --- what it reports ---------------------------------------------------------------------
+
+
+def test_aggregates_are_the_statistics_of_the_per_seed_measures(small: report.Comparison
+                                                               ) -> None:
+    data = small.to_dict()
+    for agg in data["aggregates"]:
+        values = np.array([r["measures"][agg["measure"]] for r in data["results"]
+                           if r["run"] == agg["run"] and agg["measure"] in r["measures"]])
+        assert agg["n"] == values.size == 3
+        assert agg["mean"] == pytest.approx(values.mean(), abs=1e-12)
+        assert agg["iqm"] == pytest.approx(scipy_stats.trim_mean(values, 0.25), abs=1e-12)
+        assert agg["median"] == pytest.approx(np.median(values), abs=1e-12)
+        if values.std() > 0:  # the Student-t interval, by hand
+            half = scipy_stats.t.ppf(0.975, 2) * values.std(ddof=1) / np.sqrt(3)
+            assert agg["ci95"] == pytest.approx([values.mean() - half, values.mean() + half])
+            assert agg["iqm_ci95"][0] <= agg["iqm"] <= agg["iqm_ci95"][1]
+
+
+def test_ranks_and_the_probability_of_improvement_agree_with_the_seeds(
+        small: report.Comparison) -> None:
+    data = small.to_dict()
+    assert data["primary"] == "optimality_ratio"
+    (pair,) = [p for p in data["improvement"] if p["measure"] == "optimality_ratio"]
+    x = [r["measures"]["optimality_ratio"] for r in data["results"] if r["run"] == pair["x"]]
+    y = [r["measures"]["optimality_ratio"] for r in data["results"] if r["run"] == pair["y"]]
+    by_hand = np.mean([(a > b) + 0.5 * (a == b) for a in x for b in y])
+    assert pair["probability"] == pytest.approx(by_hand)
+    assert pair["ci95"][0] <= pair["probability"] <= pair["ci95"][1]
+    ranks = {a["run"]: a["rank"] for a in data["aggregates"] if a["measure"] == "q_error"}
+    means = {a["run"]: a["mean"] for a in data["aggregates"] if a["measure"] == "q_error"}
+    best = min(means, key=lambda run: means[run])  # lower q_error is better
+    assert ranks[best] == 1
+
+
+def test_learning_curves_run_on_environment_steps(small: report.Comparison) -> None:
+    curves = small.to_dict()["curves"]
+    assert len(curves) == 2
+    for curve in curves:
+        assert curve["y"] == "return"
+        steps = np.array(curve["steps"])
+        assert steps[0] > 0 and np.all(np.diff(steps) > 0)
+        for lo, mean, hi in zip(curve["low"], curve["mean"], curve["high"], strict=True):
+            assert lo <= mean + 1e-12 and mean <= hi + 1e-12
+
+
+def test_exact_solvers_policy_gradients_and_lqr_compare_too() -> None:
+    exact = session.compare(study.from_arguments(
+        [SPECS / "frozen_lake_4x4.yaml"], ["value_iteration", "policy_iteration"], [], [], 2),
+        jobs=1).to_dict()
+    assert exact["primary"] == "error_bound" and not exact["curves"]
+    iterations = {a["run"]: a["mean"] for a in exact["aggregates"] if a["measure"] == "iterations"}
+    assert len(iterations) == 2 and all(v >= 1 for v in iterations.values())
+    pg = session.compare(study.from_arguments(
+        [SPECS / "learn_frozen_lake_ppo.yaml"], [], [], ["solver.episodes=1000",
+                                                         "solver.batch=100"], 2),
+        jobs=1).to_dict()
+    assert pg["primary"] == "optimality_ratio" and pg["curves"][0]["y"] == "objective"
+    lq = session.compare(study.from_arguments(
+        [SPECS / "learn_lqr_reinforce.yaml"], [], [], ["solver.episodes=1000",
+                                                        "solver.batch=100"], 2),
+        jobs=1).to_dict()
+    measured = {a["measure"] for a in lq["aggregates"]}
+    assert {"optimality_ratio", "gain_error", "policy_cost"} <= measured
+
+
+def test_the_csv_is_tidy_and_the_markdown_has_a_table_per_problem(small: report.Comparison
+                                                                 ) -> None:
+    lines = small.to_csv().splitlines()
+    assert lines[0] == "run,seed,metric,value"
+    rows = sum(len(r["measures"]) for r in small.to_dict()["results"])
+    assert len(lines) == rows + 1
+    markdown = small.to_markdown()
+    assert "### frozen-lake-q-learning" in markdown
+    assert "| q_learning |" in markdown and "`optimality_ratio`" in markdown
+
+
+# --- comparison files --------------------------------------------------------------------
+
+
+def write(path: Path, text: str) -> Path:
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def test_a_comparison_file_resolves_specs_beside_it_and_takes_labels_and_settings(
+        tmp_path: Path) -> None:
+    shutil.copy(Q_SPEC, tmp_path / "q.yaml")
+    path = write(tmp_path / "study.yaml", """\
+name: two
+seeds: 2
+runs:
+  - {spec: q.yaml, label: fast, set: {solver.episodes: 300}}
+  - {spec: q.yaml, solver: sarsa, set: {solver.episodes: 300}}
+grid: {solver.max_steps: [50, 100]}
+metrics: [policy_value, wall_time_s]
+""")
+    plan = study.from_file(path)
+    assert plan.name == "two" and plan.metrics == ("policy_value", "wall_time_s")
+    labels = [v.label for v in plan.variants]
+    assert labels == ["fast", "fast #2", "sarsa solver.episodes=300 solver.max_steps=50",
+                      "sarsa solver.episodes=300 solver.max_steps=100"]
+    assert study.from_file(path, seeds=3).seeds == 3
+
+
+@pytest.mark.parametrize(("text", "expected"), [
+    ("runs: []\n", r"study.yaml:1:7: runs: .*at least 1"),
+    ("runs:\n  - {spec: q.yaml, sover: sarsa}\n", r"study.yaml:2:20: runs\[0\].sover: unknown key"),
+    ("runs:\n  - {spec: missing.yaml}\n", r"study.yaml:2:12: runs\[0\].spec: no such spec file"),
+    ("runs:\n  - {spec: q.yaml}\nmetrics: [q_eror]\n",
+     r"study.yaml:3:11: metrics\[0\]: unknown measure 'q_eror'; did you mean 'q_error'"),
+    ("runs:\n  - {spec: q.yaml}\nexpect: {optimality: {at_least: 1}}\n",
+     r"study.yaml:3:10: expect.optimality: unknown measure"),
+    ("runs:\n  - {spec: q.yaml, set: {solver.episodes: -4}}\n",
+     r"study.yaml:2:43: solver.episodes: input should be greater than or equal to 1"),
+    ("runs:\n  - {spec: q.yaml, solver: sarsa_lamda}\n",
+     r"study.yaml:2:28: solver.algorithm: unknown algorithm 'sarsa_lamda'; did you mean"),
+])
+def test_a_bad_comparison_file_is_located_and_runs_nothing(tmp_path: Path, text: str,
+                                                          expected: str) -> None:
+    shutil.copy(Q_SPEC, tmp_path / "q.yaml")
+    path = write(tmp_path / "study.yaml", text)
+    with pytest.raises(SpecError) as caught:
+        study.from_file(path)
+    lines = [line.replace(str(tmp_path) + "/", "") for line in caught.value.lines]
+    assert any(re.match(expected, line) for line in lines), lines
+    done = runner.invoke(app, ["compare", str(path)])
+    assert done.exit_code == 2 and "Traceback" not in done.output
+
+
+# --- the command line and its gates -------------------------------------------------------
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["--backend", "rya"], "--backend rya: one of process, ray; did you mean 'ray'?"),
+    (["--jobs", "0"], "--jobs 0: at least 1"),
+    (["--seeds", "0"], "--seeds 0: between 1 and"),
+    (["--metrics", "optimality"], "--metrics: unknown measure 'optimality'"),
+    (["--plot", "out.gif"], "the suffix must be .png, .svg or .pdf"),
+    (["--output", "nowhere/out.json"], "no such directory nowhere"),
+    (["--grid", "solver.alpha"], "--grid solver.alpha: expected KEY=V1,V2"),
+])
+def test_bad_options_are_refused_before_anything_runs(tmp_path: Path, args: list[str],
+                                                     message: str,
+                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
+    done = runner.invoke(app, ["compare", str(Q_SPEC), *args])
+    assert done.exit_code == 2, done.output
+    assert message in done.output and "Traceback" not in done.output
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_a_comparison_file_is_compared_alone(tmp_path: Path) -> None:
+    done = runner.invoke(app, ["compare", str(SPECS / "studies" / "tabular_frozen_lake.yaml"),
+                               str(Q_SPEC)])
+    assert done.exit_code == 2 and "a comparison file is compared alone" in done.output
+
+
+def test_the_command_writes_every_file_and_prints_json(tmp_path: Path) -> None:
+    out, csv, md = tmp_path / "c.json", tmp_path / "c.csv", tmp_path / "c.md"
+    done = runner.invoke(app, ["compare", str(Q_SPEC), "--solver", "q_learning,sarsa",
+                               "--seeds", "2", "--set", "solver.episodes=300", "--jobs", "1",
+                               "--output", str(out), "--csv", str(csv), "--markdown", str(md),
+                               "--json"])
+    assert done.exit_code == 0, done.output
+    printed = json.loads(done.stdout)
+    assert json.loads(out.read_text()) == printed
+    assert [r["label"] for r in printed["runs"]] == ["q_learning", "sarsa"]
+    assert printed["exit_code"] == 0 and printed["cache"] is None
+    assert csv.read_text().startswith("run,seed,metric,value\n")
+    assert md.read_text().startswith("## rlcli compare")
+
+
+def test_the_terminal_report_shows_the_tables_and_curves() -> None:
+    done = runner.invoke(app, ["compare", str(Q_SPEC), "--solver", "q_learning,sarsa",
+                               "--seeds", "2", "--set", "solver.episodes=300", "--jobs", "1"],
+                         env={"COLUMNS": "120"})
+    assert done.exit_code == 0, done.output
+    for text in ("frozen-lake-q-learning — 2 seeds per run", "IQM [95% CI]",
+                 "probability of improvement on optimality_ratio", "learning curves",
+                 "environment steps", "4/4 runs finished"):
+        assert text in done.output
+
+
+def test_a_failed_expectation_exits_4_with_its_value_and_interval(tmp_path: Path) -> None:
+    path = write(tmp_path / "study.yaml", f"""\
+seeds: 3
+runs:
+  - {{spec: {Q_SPEC}, set: {{solver.episodes: 300}}}}
+expect:
+  optimality_ratio: {{at_least: 0.999}}
+  wall_time_s: {{at_most: 1000}}
+  gain_error: {{at_most: 1}}
+""")
+    out = tmp_path / "c.json"
+    done = runner.invoke(app, ["compare", str(path), "--jobs", "1", "-q", "-o", str(out)])
+    assert done.exit_code == 4, done.output
+    failed = [line for line in done.output.splitlines() if line.startswith("expectation failed")]
+    assert len(failed) == 2
+    assert re.search(r"optimality_ratio = [0-9.]+ \(95% CI [0-9.e-]+ to [0-9.e-]+\), "
+                     r"expected at least 0.999", failed[0])
+    assert "gain_error is not measured by this solver" in failed[1] or \
+        "gain_error is not measured" in failed[1]
+    verdicts = json.loads(out.read_text())["expectations"]
+    assert [v["passed"] for v in verdicts] == [False, True, False]
+
+
+def test_expect_in_a_spec_gates_solve_with_exit_4(tmp_path: Path) -> None:
+    text = Q_SPEC.read_text() + ("\nexpect:\n  optimality_ratio: {at_least: 0.999}\n"
+                                 "  wall_time_s: {at_most: 1000}\n")
+    spec = write(tmp_path / "gated.yaml", text)
+    done = runner.invoke(app, ["solve", str(spec), "--set", "solver.episodes=300",
+                               "--set", "solver.seeds=1", "--json"])
+    assert done.exit_code == 4
+    result = json.loads(done.stdout)
+    assert result["expectations"][0]["measure"] == "optimality_ratio"
+    assert result["expectations"][0]["passed"] is False
+    assert result["expectations"][1]["passed"] is True
+    assert "expectation failed: optimality_ratio =" in done.stderr
+    passing = runner.invoke(app, ["solve", str(spec), "--set", "expect.optimality_ratio.at_least=0",
+                                  "--set", "solver.episodes=300", "-q"])
+    assert passing.exit_code == 0, passing.output
+
+
+def test_a_baseline_flags_significant_regressions_only(small: report.Comparison,
+                                                       tmp_path: Path) -> None:
+    same = report.summarize(small.plan, small.outcomes, backend="process", jobs=1,
+                            wall_time_s=0.0, baseline=small.to_dict())
+    assert same.regressions == () and same.exit_code == 0
+    better = small.to_dict()
+    for agg in better["aggregates"]:  # a baseline far better on q_error, with a tight interval
+        if agg["measure"] == "q_error":
+            agg["mean"], agg["ci95"] = 0.0, [0.0, 1e-9]
+    worse = report.summarize(small.plan, small.outcomes, backend="process", jobs=1,
+                             wall_time_s=0.0, baseline=better)
+    assert {r.measure for r in worse.regressions} == {"q_error"} and worse.exit_code == 4
+    assert worse.failures()[0].startswith("regression: frozen-lake-q-learning / q_learning: "
+                                          "q_error rose from 0")
+    stored = write(tmp_path / "old.json", json.dumps(better))
+    done = runner.invoke(app, ["compare", str(Q_SPEC), "--solver", "q_learning,sarsa",
+                               "--seeds", "3", "--set", "solver.episodes=300", "--jobs", "1",
+                               "-q", "--baseline", str(stored)])
+    assert done.exit_code == 4 and "regression:" in done.output
+    bad = write(tmp_path / "bad.json", "[1, 2]")
+    refused = runner.invoke(app, ["compare", str(Q_SPEC), "--baseline", str(bad)])
+    assert refused.exit_code == 2 and "not a comparison written by" in refused.output
+
+
+def test_validate_checks_a_comparison_file() -> None:
+    done = runner.invoke(app, ["validate", str(SPECS / "studies" / "tabular_frozen_lake.yaml")])
+    assert done.exit_code == 0
+    assert "comparison of 7 runs × 16 seeds (112 solves)" in done.output
+
+
+def test_the_shipped_study_compares_the_seven_tabular_learners_from_one_command(
+        tmp_path: Path) -> None:
+    out = tmp_path / "c.json"
+    done = runner.invoke(app, ["compare", str(SPECS / "studies" / "tabular_frozen_lake.yaml"),
+                               "--set", "solver.episodes=1500", "-q", "-o", str(out)])
+    data = json.loads(out.read_text())
+    assert [r["solver"] for r in data["runs"]] == [
+        "monte_carlo", "sarsa", "expected_sarsa", "q_learning", "double_q_learning",
+        "sarsa_lambda", "q_lambda"]
+    assert len(data["results"]) == 7 * 16
+    assert all(r["status"] == "ok" for r in data["results"])
+    # The gate (optimality_ratio at least 0.8 on average) decides the exit code, nothing else.
+    failed = [v for v in data["expectations"] if not v["passed"]]
+    assert done.exit_code == (4 if failed else 0), done.output
