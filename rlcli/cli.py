@@ -426,7 +426,7 @@ def compare(
     jobs: Annotated[int | None, typer.Option(
         "--jobs", "-j", help="Runs at a time (default: the machine's cores).")] = None,
     backend: Annotated[str, typer.Option(
-        help="process (a local process pool) or ray (rlcli[ray]).")] = "process",
+        help="process (a local process pool) or ray (pip install \"rlcli\\[ray]\").")] = "process",
     address: Annotated[str | None, typer.Option(
         help="--backend ray: the address of an existing Ray cluster.")] = None,
     cache: Annotated[Path | None, typer.Option(
@@ -442,7 +442,7 @@ def compare(
     plot: Annotated[Path | None, typer.Option(
         "--plot", metavar="FILE",
         help="Draw curves, IQM intervals and a performance profile (.png/.svg/.pdf; "
-             "rlcli[plot]).")] = None,
+             "pip install \"rlcli\\[plot]\").")] = None,
     json_: Annotated[bool, typer.Option("--json", help="Print the JSON comparison.")] = False,
     quiet: Annotated[bool, typer.Option("--quiet", "-q", help="No tables, no progress.")] = False,
 ) -> None:

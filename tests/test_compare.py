@@ -411,17 +411,10 @@ def test_validate_checks_a_comparison_file() -> None:
     assert "comparison of 7 runs × 16 seeds (112 solves)" in done.output
 
 
-def test_the_shipped_study_compares_the_seven_tabular_learners_from_one_command(
-        tmp_path: Path) -> None:
-    out = tmp_path / "c.json"
-    done = runner.invoke(app, ["compare", str(SPECS / "studies" / "tabular_frozen_lake.yaml"),
-                               "--set", "solver.episodes=1500", "-q", "-o", str(out)])
-    data = json.loads(out.read_text())
-    assert [r["solver"] for r in data["runs"]] == [
-        "monte_carlo", "sarsa", "expected_sarsa", "q_learning", "double_q_learning",
-        "sarsa_lambda", "q_lambda"]
-    assert len(data["results"]) == 7 * 16
-    assert all(r["status"] == "ok" for r in data["results"])
-    # The gate (optimality_ratio at least 0.8 on average) decides the exit code, nothing else.
-    failed = [v for v in data["expectations"] if not v["passed"]]
-    assert done.exit_code == (4 if failed else 0), done.output
+def test_plot_draws_the_comparison_from_the_command_line(tmp_path: Path) -> None:
+    png = tmp_path / "c.png"
+    done = runner.invoke(app, ["compare", str(Q_SPEC), "--solver", "q_learning,sarsa",
+                               "--seeds", "2", "--set", "solver.episodes=300", "--jobs", "1",
+                               "-q", "--plot", str(png)])
+    assert done.exit_code == 0, done.output
+    assert png.read_bytes().startswith(b"\x89PNG")

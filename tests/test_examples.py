@@ -49,3 +49,26 @@ def test_human_output_of_an_example(spec: Path) -> None:
                           timeout=120, env={**os.environ, "COLUMNS": "100"})
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() and "Traceback" not in done.stdout + done.stderr
+
+
+def test_the_shipped_study_compares_the_seven_tabular_learners_from_one_command(
+        tmp_path: Path) -> None:
+    """specs/studies/tabular_frozen_lake.yaml with a reduced budget: 7 learners × 16 seeds."""
+    out = tmp_path / "comparison.json"
+    done = subprocess.run([*rlcli_command(), "compare",
+                           str(ROOT / "specs" / "studies" / "tabular_frozen_lake.yaml"),
+                           "--set", "solver.episodes=1500", "--quiet", "--output", str(out)],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    assert "Traceback" not in done.stderr
+    data = json.loads(out.read_text(encoding="utf-8"))
+    assert [r["solver"] for r in data["runs"]] == [
+        "monte_carlo", "sarsa", "expected_sarsa", "q_learning", "double_q_learning",
+        "sarsa_lambda", "q_lambda"]
+    assert len(data["results"]) == 7 * 16
+    assert all(r["status"] == "ok" for r in data["results"])
+    assert {a["measure"] for a in data["aggregates"]} == {
+        "optimality_ratio", "optimal_fraction", "q_error", "final_return", "wall_time_s"}
+    # The study's gate (optimality_ratio at least 0.8 on average) decides the exit code.
+    failed = [v for v in data["expectations"] if not v["passed"]]
+    assert len(data["expectations"]) == 7
+    assert done.returncode == (4 if failed else 0), done.stderr

@@ -14,7 +14,7 @@ import io
 import itertools
 import json
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -242,7 +242,7 @@ def summarize(plan: Plan, outcomes: Sequence[Outcome], *, backend: str, jobs: in
         by_run[o.task.run].append(found)
     measured = tuple(tuple(rows) for rows in by_run)
     reported = {m for rows in measured for row in rows for m in row}
-    metrics = plan.metrics or tuple(m for m in MEASURES if m in reported)
+    metrics = plan.metrics or _default_metrics(measured, reported)
     primary = next((m for m in (*(plan.metrics or ()), *PRIMARY) if m in reported), None)
     rng = np.random.default_rng(BOOTSTRAP_SEED)
     aggregates = _aggregates(plan, measured, metrics, rng)
@@ -254,6 +254,20 @@ def summarize(plan: Plan, outcomes: Sequence[Outcome], *, backend: str, jobs: in
     return Comparison(plan, ordered, tuple(scores), measured, tuple(metrics), primary, aggregates,
                       tuple(improvements), tuple(_overall(plan, measured, rng)), curves,
                       verdicts, regressions, backend, jobs, wall_time_s, interrupted, cache)
+
+
+def _default_metrics(measured: tuple[tuple[dict[str, float], ...], ...],
+                     reported: set[str]) -> tuple[str, ...]:
+    """Every measure some run reports, but for those that would say nothing: ``converged``
+    when every run converged, and a learner's ``error_bound`` (it restates ``q_error`` or the
+    optimality gap ``policy_value`` shows)."""
+    rows = [row for rs in measured for row in rs]
+    quiet = set()
+    if all(row.get("converged", 1.0) == 1.0 for row in rows):
+        quiet.add("converged")
+    if reported & {"q_error", "policy_value", "value_error", "gain_error"}:
+        quiet.add("error_bound")
+    return tuple(m for m in MEASURES if m in reported and m not in quiet)
 
 
 def _aggregate(values: np.ndarray, rng: np.random.Generator) -> Aggregate:
@@ -280,7 +294,7 @@ def _aggregates(plan: Plan, measured: tuple[tuple[dict[str, float], ...], ...],
             ranked = stats.ranks([agg[i].mean for i in order],
                                  higher_is_better=MEASURES[m].higher_is_better)
             for i, r in zip(order, ranked, strict=True):
-                out[(i, m)] = Aggregate(**{**agg[i].__dict__, "rank": r})
+                out[(i, m)] = replace(agg[i], rank=r)
     return dict(sorted(out.items()))
 
 

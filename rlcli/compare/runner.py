@@ -59,10 +59,10 @@ def run_sequentially(tasks: list[Task], on_done: OnDone) -> None:
 
 
 def _quiet_worker() -> None:
-    """Workers leave Ctrl-C to the parent, which stops them all (and keeps what finished)."""
+    """Workers leave Ctrl-C to the parent, which stops them all (and keeps what finished); a
+    forked worker drops the parent's SIGTERM handler, so that stopping it stops it."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
-    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ.setdefault(var, "1")
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def run_in_processes(tasks: list[Task], jobs: int, on_done: OnDone) -> None:
