@@ -1,0 +1,165 @@
+"""``rlcli compare --backend ray``: the comparison's tasks as Ray tasks, on a local Ray instance
+or an existing cluster (``--address``).
+
+Each task is the same ``runner.execute`` the process pool runs — an ordinary ``rlcli.solve``
+whose result comes back as its JSON text inside an ``Outcome`` (a frozen dataclass of plain
+data, which Ray pickles like any return value) — so Ray gives the same bytes as the other
+backends, apart from ``wall_time_s``. Outcomes are streamed to ``on_done`` as they finish
+(``ray.wait`` one at a time), a task whose worker dies is a failed outcome like any other, and
+Ctrl-C cancels what is still pending so the session can record it as interrupted.
+
+On a cluster of several machines every node runs the tasks as this one would: rlcli must be
+installed in the workers' Python, and the spec files (and the arrays they read) must be readable
+at the same paths there (a shared file system); a task that cannot read its spec fails like any
+other. Ray is an optional dependency (the ``ray`` extra), imported only here and only when asked
+for.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+import socket
+from typing import TYPE_CHECKING, Any
+
+from ..errors import Issue, RlcliError, SpecError
+from .runner import OnDone, Outcome, execute
+from .study import Task
+
+if TYPE_CHECKING:
+    from types import ModuleType
+
+INSTALL = 'python -m pip install "rlcli[ray]"'
+# A worker lost to the machine (a cluster's node gone, a process killed) is tried once more;
+# a solve is deterministic, so a crash of its own would only recur (Ray's default is 3 tries).
+MAX_RETRIES = 1
+# How long an --address may take to accept a connection before it is called unreachable;
+# Ray itself keeps retrying an unreachable cluster for minutes.
+CONNECT_TIMEOUT_S = 5.0
+
+
+def _import_ray() -> ModuleType:
+    """Ray, or the exit-2 error that says how to install it."""
+    try:
+        import ray
+    except ImportError:
+        raise SpecError([Issue((), f"--backend ray needs Ray: {INSTALL}")]) from None
+    return ray
+
+
+def _unreachable(address: str) -> str | None:
+    """Why ``HOST:PORT`` cannot be reached (None if it accepts a TCP connection, or is not of
+    that form: ``auto``, ``ray://...`` and the like are left to Ray). Checked before
+    ``ray.init``, which would otherwise retry an unreachable cluster for minutes, logging
+    every attempt."""
+    host, sep, port = address.rpartition(":")
+    if not sep or not host or "/" in address or not port.isdigit():
+        return None
+    try:
+        with socket.create_connection((host.strip("[]"), int(port)), CONNECT_TIMEOUT_S):
+            return None
+    except OSError as exc:
+        return exc.strerror or str(exc) or type(exc).__name__
+
+
+def _cannot_connect(flag: str, reason: str) -> SpecError:
+    return SpecError([Issue((), f"{flag}: cannot connect to a Ray cluster ({reason})")])
+
+
+def _start(ray: ModuleType, jobs: int, address: str | None) -> bool:
+    """Start a local Ray instance with ``jobs`` CPUs, or join the cluster at ``address`` (or
+    at ``RAY_ADDRESS``, as ``ray.init`` does); True if Ray was started here and so must be shut
+    down here. A Ray already initialized in this process (a script's or a test's own
+    ``ray.init``) is used as it is, whatever its CPUs or address."""
+    if ray.is_initialized():
+        return False
+    flag = f"--address {address}"
+    if address is None and os.environ.get("RAY_ADDRESS"):
+        address = os.environ["RAY_ADDRESS"]
+        flag = f"RAY_ADDRESS={address}"
+    options: dict[str, Any] = {
+        # Ray's INFO lines ("Started a local Ray instance", the workers' own output) and its
+        # dashboard are not the user's output: only Ray's warnings and errors reach the terminal.
+        "include_dashboard": False,
+        "log_to_driver": False,
+        "configure_logging": True,
+        "logging_level": logging.WARNING,
+        "ignore_reinit_error": True,
+    }
+    if address is None:
+        options["num_cpus"] = jobs
+    else:  # a cluster's own resources decide how many tasks run at once
+        options["address"] = address
+        reason = _unreachable(address)
+        if reason is not None:
+            raise _cannot_connect(flag, reason)
+    try:
+        ray.init(**options)
+    except Exception as exc:
+        if address is None:  # the machine's trouble (no room in /tmp, ...), not the input's
+            raise RlcliError(f"--backend ray: cannot start a local Ray instance "
+                             f"({_first_line(exc)})") from exc
+        raise _cannot_connect(flag, _first_line(exc)) from None
+    return True
+
+
+def _first_line(exc: BaseException) -> str:
+    """An exception's first non-blank line, or its type's name."""
+    return next((line.strip() for line in str(exc).splitlines() if line.strip()),
+                type(exc).__name__)
+
+
+def _failed(task: Task, exc: BaseException) -> Outcome:
+    """A task Ray could not finish — its worker crashed or was killed (out of memory), its node
+    was lost, it was cancelled — is failed, as a dead worker's task of the process pool is, not
+    a lost comparison. (``execute`` never raises for a solve's own errors; a ``RayTaskError``
+    here is a bug, reported by its original exception.)"""
+    cause = getattr(exc, "cause", None)
+    if isinstance(cause, BaseException):
+        error = f"{type(cause).__name__}: {_first_line(cause)}"
+    else:
+        error = f"the Ray task failed: {type(exc).__name__} ({_first_line(exc)})"
+    return Outcome(task, "failed", 1, error=error)
+
+
+def run_on_ray(tasks: list[Task], jobs: int, on_done: OnDone, address: str | None) -> None:
+    """Run the tasks on Ray, each a remote ``runner.execute`` with one CPU, handing each
+    outcome to ``on_done`` as it finishes (in the order they finish).
+
+    Ray starts locally with ``num_cpus=jobs`` (or joins ``address``) unless it is already
+    initialized in this process, and is shut down at the end only if it was started here.
+    On Ctrl-C (or any error, e.g. from ``on_done``) the pending tasks are cancelled, their
+    workers killed, and the exception raised again: the session then records the unfinished
+    tasks as ``interrupted``."""
+    if not tasks:  # everything came from the cache: no Ray to start
+        return
+    ray = _import_ray()
+    started = _start(ray, jobs, address)
+    pending: dict[Any, Task] = {}  # ObjectRef -> its task
+    try:
+        remote = ray.remote(execute).options(
+            # No runtime_env for thread limits: Ray gives a 1-CPU task OMP_NUM_THREADS=1 (which
+            # OpenBLAS obeys) and the workers inherit the command line's limits, while a
+            # runtime_env would keep Ray from using its pre-started workers (~1.6 s a study).
+            num_cpus=1, max_retries=MAX_RETRIES)
+        for task in tasks:  # one at a time: an interrupt meanwhile cancels what was submitted
+            pending[remote.remote(task)] = task
+        while pending:
+            ready, _ = ray.wait(list(pending), num_returns=1)
+            for ref in ready:
+                task = pending.pop(ref)
+                try:
+                    outcome = ray.get(ref)
+                except ray.exceptions.RayError as exc:
+                    outcome = _failed(task, exc)
+                on_done(outcome)
+    except BaseException:
+        for ref in pending:
+            # finished meanwhile, or Ray is going away: nothing to stop
+            with contextlib.suppress(Exception):
+                ray.cancel(ref, force=True)
+        raise
+    finally:
+        if started:
+            ray.shutdown()
