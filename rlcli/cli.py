@@ -454,6 +454,11 @@ def compare(
     """
     _stop_on_sigterm()
     with _guard():
+        if address is not None and backend != "ray":
+            from .errors import Issue, SpecError
+
+            raise SpecError([Issue((), f"--address {address}: a Ray cluster's address; "
+                                       "give --backend ray too")])
         plan, baseline_data = _compare_plan(inputs, _names(solver), grid or [], set_ or [],
                                             seeds, _names(metrics), backend, jobs,
                                             (output, csv, markdown, plot), baseline)
@@ -477,9 +482,8 @@ def compare(
             from .render.compare import render as render_comparison
 
             render_comparison(comparison, Console())
-        if quiet or json_:
-            for line in comparison.failures():
-                _stderr(line)
+        for line in [*comparison.notes(), *comparison.failures()]:
+            _stderr(line)
         if comparison.interrupted:
             _stderr("interrupted: the runs that finished are reported")
         raise typer.Exit(comparison.exit_code)
@@ -526,6 +530,8 @@ def _compare_plan(inputs: list[Path], solvers: list[str], grid: list[str], sets:
                        ("--plot", plot)):
         if path is not None and not path.parent.is_dir():
             problems.append(f"{flag} {path}: no such directory {path.parent}")
+        elif path is not None and path.is_dir():
+            problems.append(f"{flag} {path}: is a directory; give a file name")
     if plot is not None:
         import importlib.util
 
@@ -550,7 +556,7 @@ def _compare_plan(inputs: list[Path], solvers: list[str], grid: list[str], sets:
         plan = study.from_arguments(inputs, solvers, grid, sets, seeds or study.DEFAULT_SEEDS)
     if metrics:
         plan = replace(plan, metrics=tuple(metrics))
-    return plan, None if baseline is None else read_baseline(baseline)
+    return plan, None if baseline is None else read_baseline(baseline, plan)
 
 
 def _write_comparison(comparison: Any, output: Path | None, csv: Path | None,

@@ -15,17 +15,21 @@ from .spec import MEASURES, Expect, Threshold
 # ``final_return`` averages this share of the learning curve's last rows (at least one row):
 # one episode's return is too noisy to say where a learner ended.
 FINAL_SHARE = 0.1
+# The learners' own measures of what they learned; beside them ``error_bound`` says nothing new.
+LEARNED = {"q_error", "policy_value", "value_error", "gain_error"}
 
 
 def measures_of(result: Mapping[str, Any]) -> dict[str, float]:
     """Every measure of ``MEASURES`` the result reports, as floats (``converged`` as 0 / 1).
     A measure the result has as ``null`` (e.g. the value of a policy that never ends) is left
-    out, as one it does not have."""
+    out, as one it does not have, and so is a learner's ``error_bound``."""
     found: dict[str, float] = {}
     for name in MEASURES:
         value = result.get(name)
         if isinstance(value, int | float) and np.isfinite(value):  # bool is an int: 0 / 1
             found[name] = float(value)
+    if found.keys() & LEARNED:  # a learner's error_bound restates one of these
+        found.pop("error_bound", None)
     curve = result.get("learning_curve")
     if curve:
         tail = curve[-max(1, round(FINAL_SHARE * len(curve))):]
@@ -83,7 +87,7 @@ class Verdict:
                               (("at least", t.at_least), ("at most", t.at_most))
                               if bound is not None)
         where = f"{self.run}: " if self.run else ""
-        name = self.measure if self.interval is None or t.statistic == "mean" \
+        name = self.measure if self.run is None or t.statistic == "mean" \
             else f"{t.statistic} of {self.measure}"
         if self.value is None:
             return f"{where}{name} is not measured by {solver}, expected {wanted}"

@@ -119,10 +119,12 @@ MEASURES: dict[str, Measure] = {
     "policy_cost": Measure("lqr learners: the infinite-horizon cost of u = −Kx", False),
     "expected_cost": Measure("lqr exact solvers: the expected cost from x0", False),
     "final_return": Measure(
-        "learners: mean sampled return over the last 10% of the learning curve", True),
+        "learners: mean sampled return over the last 10% of the learning curve (the sum of "
+        "rewards for tabular learners, the discounted return for policy gradients)", True),
     "iterations": Measure("sweeps, episodes (tabular) or updates (policy gradients)", False),
     "error_bound": Measure(
-        "exact solvers: the certified bound on ‖V − V*‖∞; learners: their measured error", False),
+        "exact solvers: the certified bound on ‖V − V*‖∞ (learners report q_error, "
+        "policy_value, value_error or gain_error instead)", False),
     "converged": Measure("1 if the solver met its tolerance or spent its budget, else 0", True),
     "wall_time_s": Measure("seconds the solve took", False),
 }

@@ -9,11 +9,13 @@ from __future__ import annotations
 import json
 import re
 import shutil
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+import yaml
 from scipy import stats as scipy_stats
 from typer.testing import CliRunner
 
@@ -51,8 +53,23 @@ def test_the_command_line_runs_the_product_of_specs_solvers_and_grid_values() ->
     assert [v.id for v in plan.variants] == [
         "frozen-lake-q-learning / q_learning solver.time_limit=100",
         "frozen-lake-q-learning / q_learning solver.time_limit=200",
-        "frozen-lake-4x4 / modified_policy_iteration solver.time_limit=100",
-        "frozen-lake-4x4 / modified_policy_iteration solver.time_limit=200"]
+        # The same problem: frozen_lake_4x4.yaml's rows join the first spec's table.
+        "frozen-lake-q-learning / modified_policy_iteration solver.time_limit=100",
+        "frozen-lake-q-learning / modified_policy_iteration solver.time_limit=200"]
+
+
+def test_runs_are_grouped_by_their_problem_not_by_the_specs_name(tmp_path: Path) -> None:
+    other = tmp_path / "eight.yaml"  # the same name, another problem
+    other.write_text(Q_SPEC.read_text().replace("frozen_lake_4x4", "frozen_lake_8x8"))
+    plan = study.from_arguments([Q_SPEC, other, SPECS / "learn_frozen_lake_sarsa_lambda.yaml"],
+                                [], [], FAST, 1)
+    assert [v.id for v in plan.variants] == [
+        "frozen-lake-q-learning / q_learning", "frozen-lake-q-learning (2) / q_learning",
+        "frozen-lake-q-learning / sarsa_lambda"]
+    shifted = study.from_arguments([Q_SPEC], [], ["problem.discount=0.9,0.99"], FAST, 1)
+    assert [v.id for v in shifted.variants] == [
+        "frozen-lake-q-learning (problem.discount=0.9) / q_learning",
+        "frozen-lake-q-learning (problem.discount=0.99) / q_learning"]
 
 
 def test_seeds_are_spawned_children_of_the_spec_seed_and_shared_by_its_variants() -> None:
@@ -60,7 +77,7 @@ def test_seeds_are_spawned_children_of_the_spec_seed_and_shared_by_its_variants(
     a, b = plan.variants
     assert a.seeds == b.seeds == study.seeds_of(0, 4)
     children = np.random.SeedSequence(0).spawn(4)
-    assert list(a.seeds) == [int(c.generate_state(1)[0]) for c in children]
+    assert list(a.seeds) == [int(c.generate_state(1, np.uint64)[0]) for c in children]
     assert len(set(a.seeds)) == 4
     assert study.seeds_of(0, 2) == study.seeds_of(0, 4)[:2]  # more seeds never change the first
 
@@ -179,7 +196,7 @@ def test_aggregates_are_the_statistics_of_the_per_seed_measures(small: report.Co
 def test_ranks_and_the_probability_of_improvement_agree_with_the_seeds(
         small: report.Comparison) -> None:
     data = small.to_dict()
-    assert data["primary"] == "optimality_ratio"
+    assert data["primary"] == {"frozen-lake-q-learning": "optimality_ratio"}
     (pair,) = [p for p in data["improvement"] if p["measure"] == "optimality_ratio"]
     x = [r["measures"]["optimality_ratio"] for r in data["results"] if r["run"] == pair["x"]]
     y = [r["measures"]["optimality_ratio"] for r in data["results"] if r["run"] == pair["y"]]
@@ -207,14 +224,15 @@ def test_exact_solvers_policy_gradients_and_lqr_compare_too() -> None:
     exact = session.compare(study.from_arguments(
         [SPECS / "frozen_lake_4x4.yaml"], ["value_iteration", "policy_iteration"], [], [], 2),
         jobs=1).to_dict()
-    assert exact["primary"] == "error_bound" and not exact["curves"]
+    assert exact["primary"] == {"frozen-lake-4x4": "error_bound"} and not exact["curves"]
     iterations = {a["run"]: a["mean"] for a in exact["aggregates"] if a["measure"] == "iterations"}
     assert len(iterations) == 2 and all(v >= 1 for v in iterations.values())
     pg = session.compare(study.from_arguments(
         [SPECS / "learn_frozen_lake_ppo.yaml"], [], [], ["solver.episodes=1000",
                                                          "solver.batch=100"], 2),
         jobs=1).to_dict()
-    assert pg["primary"] == "optimality_ratio" and pg["curves"][0]["y"] == "objective"
+    assert pg["primary"] == {"frozen-lake-ppo": "optimality_ratio"}
+    assert pg["curves"][0]["y"] == "objective"
     lq = session.compare(study.from_arguments(
         [SPECS / "learn_lqr_reinforce.yaml"], [], [], ["solver.episodes=1000",
                                                         "solver.batch=100"], 2),
@@ -257,7 +275,8 @@ metrics: [policy_value, wall_time_s]
     plan = study.from_file(path)
     assert plan.name == "two" and plan.metrics == ("policy_value", "wall_time_s")
     labels = [v.label for v in plan.variants]
-    assert labels == ["fast", "fast #2", "sarsa solver.episodes=300 solver.max_steps=50",
+    assert labels == ["fast solver.max_steps=50", "fast solver.max_steps=100",
+                      "sarsa solver.episodes=300 solver.max_steps=50",
                       "sarsa solver.episodes=300 solver.max_steps=100"]
     assert study.from_file(path, seeds=3).seeds == 3
 
@@ -298,6 +317,8 @@ def test_a_bad_comparison_file_is_located_and_runs_nothing(tmp_path: Path, text:
     (["--plot", "out.gif"], "the suffix must be .png, .svg or .pdf"),
     (["--output", "nowhere/out.json"], "no such directory nowhere"),
     (["--grid", "solver.alpha"], "--grid solver.alpha: expected KEY=V1,V2"),
+    (["--output", "."], "--output .: is a directory; give a file name"),
+    (["--address", "127.0.0.1:6379"], "give --backend ray too"),
 ])
 def test_bad_options_are_refused_before_anything_runs(tmp_path: Path, args: list[str],
                                                      message: str,
@@ -358,8 +379,7 @@ expect:
     assert len(failed) == 2
     assert re.search(r"optimality_ratio = [0-9.]+ \(95% CI [0-9.e-]+ to [0-9.e-]+\), "
                      r"expected at least 0.999", failed[0])
-    assert "gain_error is not measured by this solver" in failed[1] or \
-        "gain_error is not measured" in failed[1]
+    assert failed[1].endswith("gain_error is not measured by q_learning, expected at most 1")
     verdicts = json.loads(out.read_text())["expectations"]
     assert [v["passed"] for v in verdicts] == [False, True, False]
 
@@ -393,8 +413,8 @@ def test_a_baseline_flags_significant_regressions_only(small: report.Comparison,
     worse = report.summarize(small.plan, small.outcomes, backend="process", jobs=1,
                              wall_time_s=0.0, baseline=better)
     assert {r.measure for r in worse.regressions} == {"q_error"} and worse.exit_code == 4
-    assert worse.failures()[0].startswith("regression: frozen-lake-q-learning / q_learning: "
-                                          "q_error rose from 0")
+    assert re.match(r"regression: frozen-lake-q-learning / q_learning: q_error rose from 0 "
+                    r"\[0, 1e-09\] to [0-9.]+ \[[0-9.]+, [0-9.]+\]$", worse.failures()[0])
     stored = write(tmp_path / "old.json", json.dumps(better))
     done = runner.invoke(app, ["compare", str(Q_SPEC), "--solver", "q_learning,sarsa",
                                "--seeds", "3", "--set", "solver.episodes=300", "--jobs", "1",
@@ -418,3 +438,91 @@ def test_plot_draws_the_comparison_from_the_command_line(tmp_path: Path) -> None
                                "-q", "--plot", str(png)])
     assert done.exit_code == 0, done.output
     assert png.read_bytes().startswith(b"\x89PNG")
+
+
+def test_a_cache_that_cannot_be_made_is_refused_before_anything_runs(tmp_path: Path) -> None:
+    (tmp_path / "file").write_text("")
+    done = runner.invoke(app, ["compare", str(Q_SPEC), "--seeds", "1", "--cache",
+                               str(tmp_path / "file" / "cache")])
+    assert done.exit_code == 2 and "--cache" in done.output and "Traceback" not in done.output
+
+
+def test_the_cache_key_follows_a_result_policy_file(tmp_path: Path) -> None:
+    shutil.copy(SPECS / "policy_evaluation.yaml", tmp_path / "spec.yaml")
+    solved = api.solve(SPECS / "forest.yaml")
+    spec = tmp_path / "spec.yaml"
+    text = spec.read_text()
+    assert "policy:" in text
+    policy = tmp_path / "r.json"
+    policy.write_text(solved.to_json())
+    data = yaml.safe_load(text)
+    data["policy"] = {"kind": "result", "path": "r.json"}
+    spec.write_text(yaml.safe_dump(data))
+    key = study.cache_key(api.load(spec), 1)
+    policy.write_text(solved.to_json().replace('"wait"', '"cut"', 1))
+    assert study.cache_key(api.load(spec), 1) != key
+
+
+def test_with_one_seed_there_are_no_intervals() -> None:
+    one = session.compare(study.from_arguments([Q_SPEC], ["q_learning", "sarsa"], [], FAST, 1),
+                          jobs=1).to_dict()
+    assert all(a["ci95"] is None and a["iqm_ci95"] is None for a in one["aggregates"])
+    assert all(p["ci95"] is None for p in one["improvement"])
+
+
+def test_a_statistic_other_than_the_mean_is_named_in_the_failure(small: report.Comparison
+                                                                 ) -> None:
+    from rlcli.spec import Threshold
+
+    variant = small.plan.variants[0]
+    gated = replace(small.plan, variants=(replace(variant, expect={
+        "q_error": Threshold(at_most=0.0, statistic="min")}), *small.plan.variants[1:]))
+    failed = report.summarize(gated, small.outcomes, backend="process", jobs=1,
+                              wall_time_s=0.0).failures()
+    assert failed[0].startswith(f"expectation failed: {variant.id}: min of q_error = ")
+
+
+def test_notes_and_failures_go_to_stderr() -> None:
+    done = runner.invoke(app, ["compare", str(Q_SPEC), "--seeds", "2", "--set",
+                               "solver.episodes=300", "--jobs", "1",
+                               "--metrics", "optimality_ratio,gain_error"])
+    assert done.exit_code == 0
+    assert "note: no run reports gain_error" in done.stderr
+
+
+def test_a_baseline_is_checked_before_anything_runs(small: report.Comparison,
+                                                    tmp_path: Path) -> None:
+    broken = small.to_dict()
+    del broken["aggregates"][0]["mean"]
+    path = write(tmp_path / "broken.json", json.dumps(broken))
+    done = runner.invoke(app, ["compare", str(Q_SPEC), "--baseline", str(path)])
+    assert done.exit_code == 2 and "aggregates[0] is not a run's measure" in done.output
+    other = small.to_dict()
+    for a in other["aggregates"]:
+        a["run"] = "another / study"
+    path = write(tmp_path / "other.json", json.dumps(other))
+    done = runner.invoke(app, ["compare", str(Q_SPEC), "--baseline", str(path)])
+    assert done.exit_code == 2 and "none of its runs is in this comparison" in done.output
+
+
+def test_a_worker_that_dies_fails_its_task_and_is_replaced(monkeypatch: pytest.MonkeyPatch
+                                                           ) -> None:
+    import os
+
+    from rlcli.compare import runner as runner_module
+
+    real = runner_module.execute
+
+    def dies_on_the_second_seed(task: study.Task) -> Outcome:
+        if task.index == 1:
+            os._exit(9)  # as the kernel's out-of-memory killer would
+        return real(task)
+
+    monkeypatch.setattr(runner_module, "execute", dies_on_the_second_seed)  # forked workers see it
+    plan = study.from_arguments([Q_SPEC], ["q_learning"], [], FAST, 4)
+    got: list[Outcome] = []
+    runner_module.run_in_processes(plan.tasks, 2, got.append)
+    by_index = {o.task.index: o for o in got}
+    assert sorted(by_index) == [0, 1, 2, 3]
+    assert by_index[1].status == "failed" and "worker process died" in (by_index[1].error or "")
+    assert all(by_index[i].status == "ok" for i in (0, 2, 3))

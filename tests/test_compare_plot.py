@@ -87,7 +87,8 @@ def _hand_made() -> dict[str, Any]:
                              else values)
                   for run, values in finished.items() for m in ("value_error", "optimality_ratio")]
     return {"name": "hand made", "seeds": 3, "metrics": ["value_error", "optimality_ratio"],
-            "primary": "value_error", "runs": runs, "results": results,
+            "primary": {"lake": "value_error", "forest": "value_error"}, "runs": runs,
+            "results": results,
             "aggregates": aggregates, "improvement": [], "overall": [], "curves": []}
 
 
@@ -145,7 +146,7 @@ def test_failed_runs_and_no_curves(tmp_path: Path) -> None:
 
 def test_nothing_finished(tmp_path: Path) -> None:
     comparison = _hand_made()
-    comparison.update(primary=None, aggregates=[],
+    comparison.update(primary={"lake": None, "forest": None}, aggregates=[],
                       results=[{k: v for k, v in r.items() if k != "measures"}
                                for r in comparison["results"]])
     path = tmp_path / "nothing.svg"

@@ -18,8 +18,8 @@ from typing import Any
 import pytest
 
 from rlcli.compare import ray_backend
-from rlcli.compare.runner import Outcome, run
-from rlcli.compare.session import compare
+from rlcli.compare.runner import Outcome
+from rlcli.compare.session import compare, run
 from rlcli.compare.study import Plan, from_arguments
 from rlcli.errors import RlcliError, SpecError
 

@@ -68,7 +68,7 @@ class Improvement:
     x: str
     y: str
     probability: float
-    ci95: tuple[float, float]
+    ci95: tuple[float, float] | None  # None when either side has one seed
 
 
 @dataclass(frozen=True)
@@ -99,7 +99,7 @@ class Comparison:
     scores: tuple[dict[str, float] | None, ...]  # each outcome's measures (None: no result)
     measured: tuple[tuple[dict[str, float], ...], ...]  # per variant, per finished seed
     metrics: tuple[str, ...]
-    primary: str | None
+    primary: Mapping[str, str | None]  # problem -> the measure its runs are ranked by
     aggregates: Mapping[tuple[int, str], Aggregate]
     improvements: tuple[Improvement, ...]
     overall: tuple[dict[str, Any], ...]
@@ -128,7 +128,17 @@ class Comparison:
 
     def failures(self) -> list[str]:
         """One line per failed expectation, regression and failed run."""
-        lines = [f"expectation failed: {v.describe()}" for v in self.verdicts if not v.passed]
+        by_id = {v.id: (v, i) for i, v in enumerate(self.plan.variants)}
+        lines = []
+        for verdict in self.verdicts:
+            if verdict.passed:
+                continue
+            variant, i = by_id[verdict.run or ""]
+            if not self.measured[i]:
+                lines.append(f"expectation failed: {variant.id}: {verdict.measure}: no run of "
+                             "it finished")
+            else:
+                lines.append(f"expectation failed: {verdict.describe(variant.solver)}")
         for r in self.regressions:
             word = "fell" if MEASURES[r.measure].higher_is_better else "rose"
             lines.append(f"regression: {r.run}: {r.measure} {word} from {r.old['mean']:.6g} "
@@ -141,6 +151,12 @@ class Comparison:
                              f"{(o.error or '').splitlines()[0] if o.error else 'failed'}")
         return lines
 
+    def notes(self) -> list[str]:
+        """Warnings that are not failures: measures asked for that no run reports."""
+        reported = {m for (_, m) in self.aggregates}
+        return [f"note: no run reports {m}; {MEASURES[m].description}"
+                for m in self.plan.metrics or () if m not in reported]
+
     def to_dict(self) -> dict[str, Any]:
         variants = self.plan.variants
         return {
@@ -151,7 +167,7 @@ class Comparison:
             "backend": self.backend,
             "jobs": self.jobs,
             "metrics": list(self.metrics),
-            "primary": self.primary,
+            "primary": dict(self.primary),
             "runs": [{"id": v.id, "problem": v.problem, "label": v.label, "spec": v.spec,
                       "solver": v.solver, "set": list(v.overrides), "seeds": list(v.seeds)}
                      for v in variants],
@@ -160,7 +176,7 @@ class Comparison:
             "aggregates": [{"run": variants[i].id, "measure": m, **a.to_dict()}
                            for (i, m), a in self.aggregates.items()],
             "improvement": [{"problem": p.problem, "measure": p.measure, "x": p.x, "y": p.y,
-                             "probability": p.probability, "ci95": list(p.ci95)}
+                             "probability": p.probability, "ci95": _pair(p.ci95)}
                             for p in self.improvements],
             "overall": list(self.overall),
             "curves": [{"run": variants[i].id, "y": c.y, "steps": c.steps.tolist(),
@@ -207,6 +223,10 @@ class Comparison:
         for problem, members in self.problems().items():
             shown = [m for m in self.metrics
                      if any((i, m) in self.aggregates for i in members)]
+            if not shown:
+                lines += [f"### {problem}", "", "No run measured any of the measures asked for.",
+                          ""]
+                continue
             lines += [f"### {problem}", "",
                       "| run | " + " | ".join(f"`{m}`" for m in shown) + " |",
                       "|---|" + "---:|" * len(shown)]
@@ -226,10 +246,11 @@ def summarize(plan: Plan, outcomes: Sequence[Outcome], *, backend: str, jobs: in
               wall_time_s: float, interrupted: bool = False,
               cache: tuple[int, int] | None = None,
               baseline: Mapping[str, Any] | None = None) -> Comparison:
-    """The statistics of a comparison's outcomes."""
+    """The statistics of a comparison's outcomes. Each result is read once, for its measures
+    and learning curve, and not kept (a learner's JSON holds a row per episode)."""
     ordered = tuple(sorted(outcomes, key=lambda o: (o.task.run, o.task.index)))
-    results: list[list[dict[str, Any]]] = [[] for _ in plan.variants]
     by_run: list[list[dict[str, float]]] = [[] for _ in plan.variants]
+    curves_of: list[list[tuple[str, np.ndarray, np.ndarray]]] = [[] for _ in plan.variants]
     scores: list[dict[str, float] | None] = []
     for o in ordered:
         if o.status != "ok" or o.result is None:
@@ -238,17 +259,19 @@ def summarize(plan: Plan, outcomes: Sequence[Outcome], *, backend: str, jobs: in
         result = json.loads(o.result)
         found = measures_of(result)
         scores.append(found)
-        results[o.task.run].append(result)
         by_run[o.task.run].append(found)
+        curve = learning_curve(result)
+        if curve is not None:
+            curves_of[o.task.run].append(curve)
     measured = tuple(tuple(rows) for rows in by_run)
     reported = {m for rows in measured for row in rows for m in row}
     metrics = plan.metrics or _default_metrics(measured, reported)
-    primary = next((m for m in (*(plan.metrics or ()), *PRIMARY) if m in reported), None)
+    primary = {problem: _primary(plan, [row for i in members for row in measured[i]])
+               for problem, members in _by_problem(plan).items()}
     rng = np.random.default_rng(BOOTSTRAP_SEED)
     aggregates = _aggregates(plan, measured, metrics, rng)
-    compared = plan.metrics or ((primary,) if primary else ())
-    improvements = _improvements(plan, measured, compared, rng)
-    curves = {i: c for i, rs in enumerate(results) if (c := _curve(rs)) is not None}
+    improvements = _improvements(plan, measured, primary, rng)
+    curves = {i: c for i, cs in enumerate(curves_of) if (c := _curve(cs)) is not None}
     verdicts = tuple(_verdicts(plan, measured, aggregates))
     regressions = tuple(_regressions(plan, aggregates, baseline)) if baseline else ()
     return Comparison(plan, ordered, tuple(scores), measured, tuple(metrics), primary, aggregates,
@@ -256,17 +279,18 @@ def summarize(plan: Plan, outcomes: Sequence[Outcome], *, backend: str, jobs: in
                       verdicts, regressions, backend, jobs, wall_time_s, interrupted, cache)
 
 
+def _primary(plan: Plan, rows: list[dict[str, float]]) -> str | None:
+    """What a problem's runs are ranked by: the first measure asked for (``--metrics``) that
+    they report, else the first of ``PRIMARY`` they report."""
+    reported = {m for row in rows for m in row}
+    return next((m for m in (plan.metrics or PRIMARY) if m in reported), None)
+
+
 def _default_metrics(measured: tuple[tuple[dict[str, float], ...], ...],
                      reported: set[str]) -> tuple[str, ...]:
-    """Every measure some run reports, but for those that would say nothing: ``converged``
-    when every run converged, and a learner's ``error_bound`` (it restates ``q_error`` or the
-    optimality gap ``policy_value`` shows)."""
+    """Every measure some run reports, but ``converged`` when every run converged."""
     rows = [row for rs in measured for row in rs]
-    quiet = set()
-    if all(row.get("converged", 1.0) == 1.0 for row in rows):
-        quiet.add("converged")
-    if reported & {"q_error", "policy_value", "value_error", "gain_error"}:
-        quiet.add("error_bound")
+    quiet = {"converged"} if all(row.get("converged", 1.0) == 1.0 for row in rows) else set()
     return tuple(m for m in MEASURES if m in reported and m not in quiet)
 
 
@@ -299,17 +323,21 @@ def _aggregates(plan: Plan, measured: tuple[tuple[dict[str, float], ...], ...],
 
 
 def _improvements(plan: Plan, measured: tuple[tuple[dict[str, float], ...], ...],
-                  metrics: Sequence[str], rng: np.random.Generator) -> list[Improvement]:
+                  primary: Mapping[str, str | None], rng: np.random.Generator
+                  ) -> list[Improvement]:
+    """For each problem, each pair of its variants, on the measures asked for (else the
+    problem's ranking measure)."""
     out = []
     for problem, members in _by_problem(plan).items():
-        for m in metrics:
+        chosen = primary[problem]
+        for m in plan.metrics or ((chosen,) if chosen else ()):
             sign = 1.0 if MEASURES[m].higher_is_better else -1.0
             for a, b in itertools.combinations(members, 2):
                 x, y = sign * _column(measured[a], m), sign * _column(measured[b], m)
                 if not (x.size and y.size):
                     continue
                 p = stats.probability_of_improvement(x, y)
-                ci = stats.improvement_interval(x, y, rng)
+                ci = stats.improvement_interval(x, y, rng) if min(x.size, y.size) > 1 else None
                 out.append(Improvement(problem, m, plan.variants[a].id, plan.variants[b].id,
                                        float(p), ci))
     return out
@@ -364,8 +392,9 @@ def _verdict(v: Variant, m: str, t: Threshold, agg: Aggregate | None) -> Verdict
     return Verdict(m, t, value, interval, v.id)
 
 
-def read_baseline(path: Path) -> dict[str, Any]:
-    """A comparison JSON written by ``rlcli compare --output``."""
+def read_baseline(path: Path, plan: Plan) -> dict[str, Any]:
+    """A comparison JSON written by ``rlcli compare --output``, checked before anything runs:
+    its aggregates well formed, and some of its runs in this comparison (by id)."""
     where = f"--baseline {path}"
     try:
         data = json.loads(path.read_text(encoding="utf-8"))
@@ -376,32 +405,45 @@ def read_baseline(path: Path) -> dict[str, Any]:
     if not isinstance(data, dict) or not isinstance(data.get("aggregates"), list):
         raise SpecError([Issue((), f"{where}: not a comparison written by "
                                    "`rlcli compare --output`")])
+    for i, a in enumerate(data["aggregates"]):
+        if not (isinstance(a, dict) and isinstance(a.get("run"), str)
+                and isinstance(a.get("measure"), str) and _is_number(a.get("mean"))
+                and (a.get("ci95") is None or _is_pair(a.get("ci95")))):
+            raise SpecError([Issue((), f"{where}: aggregates[{i}] is not a run's measure "
+                                       "(run, measure, mean, ci95)")])
+    ids = {v.id for v in plan.variants}
+    if not any(a["run"] in ids for a in data["aggregates"]):
+        raise SpecError([Issue((), f"{where}: none of its runs is in this comparison (runs "
+                                   "are matched by id, 'problem / label')")])
     return data
+
+
+# A change this small (relative) is rounding, not a regression, even between intervals of no
+# width (a deterministic measure such as an exact solver's iterations or its value).
+ROUNDING = 1e-9
 
 
 def _regressions(plan: Plan, aggregates: Mapping[tuple[int, str], Aggregate],
                  baseline: Mapping[str, Any]) -> list[Regression]:
     """A measure regressed when it moved the worse way and the two 95% CIs do not overlap:
     noise within the intervals is not flagged. With one seed there is no interval: no check."""
-    old = {(a.get("run"), a.get("measure")): a for a in baseline["aggregates"]
-           if isinstance(a, dict)}
+    old = {(a["run"], a["measure"]): a for a in baseline["aggregates"]}
     out = []
     for (i, m), new in aggregates.items():
         before = old.get((plan.variants[i].id, m))
-        if before is None or new.ci95 is None or not _is_pair(before.get("ci95")):
+        if before is None or new.ci95 is None or before.get("ci95") is None:
             continue
         low, high = before["ci95"]
         worse = (new.ci95[1] < low) if MEASURES[m].higher_is_better else (new.ci95[0] > high)
-        if worse:
+        if worse and abs(new.mean - before["mean"]) > ROUNDING * max(1.0, abs(before["mean"])):
             out.append(Regression(plan.variants[i].id, m, before, new))
     return out
 
 
-def _curve(results: list[dict[str, Any]]) -> Curve | None:
+def _curve(curves: list[tuple[str, np.ndarray, np.ndarray]]) -> Curve | None:
     """The seeds' curves on a common grid up to the fewest steps any seed reached: returns
     (noisy, one per episode) smoothed by a moving average first; the band is the 95% CI of
     the mean over the seeds."""
-    curves = [c for r in results if (c := learning_curve(r)) is not None]
     if not curves or not all(np.isfinite(x).all() and x.size for _, x, _ in curves):
         return None
     end = min(float(x[-1]) for _, x, _ in curves)
@@ -438,8 +480,12 @@ def _pair(p: tuple[float, float] | None) -> list[float] | None:
     return None if p is None else [float(p[0]), float(p[1])]
 
 
+def _is_number(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool)
+
+
 def _is_pair(p: Any) -> bool:
-    return isinstance(p, list) and len(p) == 2 and all(isinstance(v, int | float) for v in p)
+    return isinstance(p, list | tuple) and len(p) == 2 and all(_is_number(v) for v in p)
 
 
 def _list(a: np.ndarray) -> list[float | None]:

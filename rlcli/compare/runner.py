@@ -13,9 +13,9 @@ import multiprocessing
 import os
 import signal
 from collections.abc import Callable, Iterable
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 from ..errors import Issue, RlcliError, SpecError
 from ..result import atomic_write
@@ -37,8 +37,22 @@ class Outcome:
     cached: bool = False
 
 
+# The algorithms this process has run once: the first solve of each in a process pays its
+# one-time start (imports, numba loading the compiled kernels: up to ~0.6 s), which is no part
+# of the algorithm's speed, so that solve is run twice and the second one counts.
+_WARM: set[str] = set()
+
+
 def execute(task: Task) -> Outcome:
     """Solve one task (in whatever process runs it); never raises for rlcli's errors."""
+    outcome = _attempt(task)
+    if outcome.status == "ok" and task.algorithm not in _WARM:
+        _WARM.add(task.algorithm)
+        outcome = _attempt(task)
+    return outcome
+
+
+def _attempt(task: Task) -> Outcome:
     from ..api import solve
 
     try:
@@ -58,52 +72,84 @@ def run_sequentially(tasks: list[Task], on_done: OnDone) -> None:
         on_done(execute(task))
 
 
-def _quiet_worker() -> None:
-    """Workers leave Ctrl-C to the parent, which stops them all (and keeps what finished); a
-    forked worker drops the parent's SIGTERM handler, so that stopping it stops it."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-
-
 def run_in_processes(tasks: list[Task], jobs: int, on_done: OnDone) -> None:
-    """A pool of ``jobs`` worker processes fed one task at a time. They are forked where the
-    system can (a worker starts in milliseconds, and a script calling ``compare`` needs no
-    ``if __name__ == "__main__"`` guard); the parent runs no solver threads to inherit. A
-    worker that dies fails its task, not the others'."""
+    """``jobs`` worker processes, each fed one task at a time over its own pipe. Workers are
+    forked where the system can (one starts in milliseconds, and a script calling ``compare``
+    needs no ``if __name__ == "__main__"`` guard); the parent's only other thread is the
+    progress bar's, which the workers never touch. A worker that dies fails its task, not the
+    others', and is replaced. On an interrupt every worker is stopped at once: with a pipe of
+    its own, one killed in the middle of sending its result can leave nothing waiting on it
+    (``concurrent.futures``' pool could then hang at exit)."""
+    from multiprocessing.connection import wait as ready_of
+
     methods = multiprocessing.get_all_start_methods()
     context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
-    pool = ProcessPoolExecutor(jobs, mp_context=context, initializer=_quiet_worker)
-    pending: dict[Future[Outcome], Task] = {}
+    todo = list(reversed(tasks))
+    busy: dict[_Worker, Task] = {}
+    workers: list[_Worker] = []
+
+    def feed(worker: _Worker) -> None:
+        if todo:
+            busy[worker] = todo.pop()
+            worker.conn.send(busy[worker])
+
     try:
-        for task in tasks:
-            pending[pool.submit(execute, task)] = task
-        while pending:
-            done, _ = wait(pending, return_when=FIRST_COMPLETED)
-            for future in done:
-                task = pending.pop(future)
-                try:
-                    on_done(future.result())
-                except Exception as exc:  # the worker died (killed, out of memory)
-                    on_done(Outcome(task, "failed", 1, error=f"the worker process died ({exc})"))
-    except BaseException:
-        pool.shutdown(wait=False, cancel_futures=True)
-        for child in multiprocessing.active_children():
-            child.terminate()
-        raise
-    pool.shutdown()
+        for _ in range(min(jobs, len(tasks))):
+            workers.append(_Worker(context))
+            feed(workers[-1])
+        while busy:
+            ready = set(ready_of([w.conn for w in busy] + [w.process.sentinel for w in busy]))
+            for worker in [w for w in busy if w.conn in ready or w.process.sentinel in ready]:
+                task = busy.pop(worker)
+                outcome = worker.receive(task)
+                if not worker.process.is_alive():  # it died: a new one takes its place
+                    worker.stop()
+                    workers[workers.index(worker)] = worker = _Worker(context)
+                on_done(outcome)
+                feed(worker)
+    finally:
+        for worker in workers:
+            worker.stop()
 
 
-def run(tasks: list[Task], *, backend: str, jobs: int, on_done: OnDone,
-        address: str | None = None) -> None:
-    """Run the tasks on the backend; ``on_done`` sees each outcome as it arrives."""
-    if backend == "ray":
-        from .ray_backend import run_on_ray
+class _Worker:
+    """A worker process and the parent's end of its pipe."""
 
-        run_on_ray(tasks, jobs, on_done, address)
-    elif jobs <= 1 or len(tasks) <= 1:
-        run_sequentially(tasks, on_done)
-    else:
-        run_in_processes(tasks, min(jobs, len(tasks)), on_done)
+    def __init__(self, context: Any):
+        self.conn, child = context.Pipe()
+        self.process = context.Process(target=_serve, args=(child,), daemon=True)
+        self.process.start()
+        child.close()
+
+    def receive(self, task: Task) -> Outcome:
+        try:
+            outcome: Outcome = self.conn.recv()
+            return outcome
+        except (EOFError, OSError):  # it died mid-task (killed, out of memory)
+            self.process.join(timeout=1)
+            code = self.process.exitcode
+            return Outcome(task, "failed", 1,
+                           error=f"the worker process died (exit code {code})")
+
+    def stop(self) -> None:
+        if self.process.is_alive():
+            self.process.terminate()
+        self.process.join(timeout=5)
+        self.conn.close()
+
+
+def _serve(conn: Any) -> None:
+    """A worker's life: solve each task sent until the pipe closes. Ctrl-C is the parent's
+    to handle (it stops the workers and keeps what finished); a forked worker drops the
+    parent's SIGTERM handler, so that stopping it stops it."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    while True:
+        try:
+            task = conn.recv()
+        except (EOFError, OSError):
+            return
+        conn.send(execute(task))
 
 
 def cores() -> int:
@@ -116,9 +162,11 @@ class Cache:
     changed. Writes are atomic, so an interrupted write leaves no half file."""
 
     def __init__(self, directory: Path):
-        if directory.exists() and not directory.is_dir():
-            raise SpecError([Issue((), f"--cache {directory}: not a directory")])
-        directory.mkdir(parents=True, exist_ok=True)
+        try:
+            directory.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:  # a file in the way, no permission
+            raise SpecError([Issue((), f"--cache {directory}: cannot make the directory "
+                                       f"({exc.strerror or exc})")]) from None
         self.directory = directory
         self.hits = 0
         self.misses = 0

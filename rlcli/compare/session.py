@@ -9,10 +9,31 @@ from pathlib import Path
 from typing import Any
 
 from .report import Comparison, summarize
-from .runner import Cache, Outcome, cores, run, split_cached
-from .study import Plan
+from .runner import (
+    Cache,
+    OnDone,
+    Outcome,
+    cores,
+    run_in_processes,
+    run_sequentially,
+    split_cached,
+)
+from .study import Plan, Task
 
 BACKENDS = ("process", "ray")
+
+
+def run(tasks: list[Task], *, backend: str, jobs: int, on_done: OnDone,
+        address: str | None = None) -> None:
+    """Run the tasks on the backend; ``on_done`` sees each outcome as it arrives."""
+    if backend == "ray":
+        from .ray_backend import run_on_ray
+
+        run_on_ray(tasks, jobs, on_done, address)
+    elif jobs <= 1 or len(tasks) <= 1:
+        run_sequentially(tasks, on_done)
+    else:
+        run_in_processes(tasks, min(jobs, len(tasks)), on_done)
 
 
 def compare(plan: Plan, *, backend: str = "process", jobs: int | None = None,

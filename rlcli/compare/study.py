@@ -66,7 +66,8 @@ class Task:
     seed: int
     spec: str
     overrides: tuple[str, ...]
-    solver: str | None
+    solver: str | None  # --solver / runs[i].solver, replacing the spec's algorithm
+    algorithm: str  # the algorithm that runs
     key: str
 
 
@@ -74,13 +75,14 @@ class Task:
 class Variant:
     """A row of a comparison: one spec with one solver and one set of settings."""
 
-    problem: str  # the table it belongs to: the spec's name (and its problem settings)
+    problem: str  # the table it belongs to (named after the spec); see ``problem_key``
     label: str
     spec: str
     solver: str  # the algorithm that runs
     overrides: tuple[str, ...]
     seeds: tuple[int, ...]
     expect: Expect = field(default_factory=dict)
+    problem_key: str = ""  # a hash of the normalized problem: the same problem, the same table
     tasks: tuple[Task, ...] = ()
 
     @property
@@ -102,11 +104,12 @@ class Plan:
 
 
 def seeds_of(seed: int, count: int) -> tuple[int, ...]:
-    """Seed i of a comparison: a 32-bit integer drawn from child i of ``SeedSequence(seed)`` —
-    the children the learners' own ``seeds: K`` spawn — so the runs are independent streams
-    and each is reproducible alone with ``rlcli solve SPEC --seed S``."""
+    """Seed i of a comparison: a 64-bit integer drawn from child i of ``SeedSequence(seed)``
+    (spawned as the learners spawn their own seeds), so the runs are independent streams, two
+    of them never share a seed in practice, and each is reproducible alone with
+    ``rlcli solve SPEC --seed S``."""
     children = np.random.SeedSequence(seed).spawn(count)
-    return tuple(int(c.generate_state(1)[0]) for c in children)
+    return tuple(int(c.generate_state(1, np.uint64)[0]) for c in children)
 
 
 def is_study(path: Path) -> bool:
@@ -151,10 +154,12 @@ def from_file(path: Path, *, seeds: int | None = None, sets: list[str] | None = 
         if not spec.is_file():
             raise source.error([Issue(("runs", i, "spec"), f"no such spec file: {spec}")])
         for values in itertools.product(*grid):
-            own = [f"{k}={json.dumps(v)}" for k, v in [*run.set.items(), *values]]
-            try:
-                variants.append(_variant(str(spec), run.solver, [*own, *(sets or [])], own,
-                                         run.label, study.expect, count))
+            swept = [f"{k}={json.dumps(v)}" for k, v in values]
+            own = [f"{k}={json.dumps(v)}" for k, v in run.set.items()] + swept
+            try:  # a label names the run's own settings; the grid's values still show
+                variants.append(_variant(str(spec), run.solver, [*own, *(sets or [])],
+                                         swept if run.label else own, run.label,
+                                         study.expect, count))
             except SpecError as exc:
                 raise _located(exc, source, i, run, list(study.grid)) from None
     return Plan(study.name, tuple(_distinct(variants)), count,
@@ -188,26 +193,41 @@ def _variant(spec: str, solver: str | None, sets: list[str], distinct: list[str]
     if shaping:  # a variant that changes the problem is another problem
         problem += f" ({', '.join(shaping)})"
     own = [s for s in distinct if not s.startswith("problem.")]
-    name = label or " ".join([algorithm, *own])
+    name = " ".join([label or algorithm, *own])
     seed_values = seeds_of(loaded.spec.seed, seeds)
+    normalized = loaded.spec.problem.model_dump(mode="json", warnings=False)
+    key = hashlib.sha256(json.dumps(normalized, sort_keys=True).encode()).hexdigest()
     variant = Variant(problem, name, spec, algorithm, tuple(sets), seed_values,
-                      {**(loaded.spec.expect or {}), **(expect or {})})
-    tasks = tuple(Task(-1, i, s, spec, tuple(sets), solver, cache_key(loaded, s))
+                      {**(loaded.spec.expect or {}), **(expect or {})}, key)
+    tasks = tuple(Task(0, i, s, spec, tuple(sets), solver, algorithm, cache_key(loaded, s))
                   for i, s in enumerate(seed_values))
     return replace(variant, tasks=tasks)
 
 
 def _distinct(variants: list[Variant]) -> list[Variant]:
-    """Number the variants (their tasks learn their index) and make labels unique per problem:
-    a second ``q_learning`` row on the same problem becomes ``q_learning #2``."""
+    """Group the variants by problem, name each problem once, number the variants (their
+    tasks learn their index) and make the rows' ids unique: two specs of the same problem
+    share a table (named after the first), two problems of the same name get ``name (2)``,
+    and a second unlabelled ``q_learning`` row of a problem becomes ``q_learning #2``."""
+    names: dict[str, str] = {}
+    for v in variants:
+        if v.problem_key not in names:
+            taken = set(names.values())
+            name, n = v.problem, 1
+            while name in taken:
+                n += 1
+                name = f"{v.problem} ({n})"
+            names[v.problem_key] = name
     out: list[Variant] = []
-    seen: dict[str, int] = {}
+    ids: set[str] = set()
     for i, v in enumerate(variants):
-        count = seen[v.id] = seen.get(v.id, 0) + 1
-        label = v.label if count == 1 else f"{v.label} #{count}"
-        tasks = tuple(Task(i, t.index, t.seed, t.spec, t.overrides, t.solver, t.key)
-                      for t in v.tasks)
-        out.append(replace(v, label=label, tasks=tasks))
+        problem, label, n = names[v.problem_key], v.label, 1
+        while f"{problem} / {label}" in ids:
+            n += 1
+            label = f"{v.label} #{n}"
+        ids.add(f"{problem} / {label}")
+        tasks = tuple(replace(t, run=i) for t in v.tasks)
+        out.append(replace(v, problem=problem, label=label, tasks=tasks))
     return out
 
 
@@ -224,10 +244,13 @@ def cache_key(loaded: Loaded, seed: int) -> str:
 
 
 def _files(node: Any) -> list[str]:
-    """The ``{file: NAME}`` arrays a normalized spec reads."""
+    """The files a normalized spec reads: its ``{file: NAME}`` arrays and the result JSON of
+    a ``{kind: result, path: NAME}`` policy (``policy:``, an initial or behaviour policy)."""
     if isinstance(node, dict):
         if set(node) == {"file"} and isinstance(node["file"], str):
             return [node["file"]]
+        if node.get("kind") == "result" and isinstance(node.get("path"), str):
+            return [node["path"]]
         return [f for v in node.values() for f in _files(v)]
     if isinstance(node, list):
         return [f for v in node for f in _files(v)]

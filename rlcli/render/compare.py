@@ -55,21 +55,22 @@ def _iqm(a: Aggregate | None) -> str:
         f"{a.iqm:.4g} [{a.iqm_ci95[0]:.3g}, {a.iqm_ci95[1]:.3g}]"
 
 
-def _shown(c: Comparison, members: list[int]) -> list[str]:
+def _shown(c: Comparison, members: list[int], primary: str | None) -> list[str]:
     """The measures that fit a terminal: all that were asked for (--metrics), else the
     primary one, two more and the wall time (the JSON and --markdown have every one)."""
     have = [m for m in c.metrics if any((i, m) in c.aggregates for i in members)]
     if c.plan.metrics:
         return have
-    rest = [m for m in have if m not in (c.primary, "wall_time_s")][:TERMINAL_EXTRA]
-    return [m for m in have if m == c.primary] + rest + \
-        [m for m in have if m == "wall_time_s" and m != c.primary]
+    rest = [m for m in have if m not in (primary, "wall_time_s")][:TERMINAL_EXTRA]
+    return [m for m in have if m == primary] + rest + \
+        [m for m in have if m == "wall_time_s" and m != primary]
 
 
 def _table(c: Comparison, problem: str, members: list[int]) -> RenderableType:
     from rich.table import Table
 
-    shown = _shown(c, members)
+    primary = c.primary[problem]
+    shown = _shown(c, members, primary)
     table = Table(title=f"{problem} — {c.plan.seeds} seeds per run", title_justify="left",
                   caption="mean ± 95% CI half-width (Student t); IQM [95% stratified-bootstrap "
                           "CI] (Agarwal et al. 2021)", caption_justify="left")
@@ -77,7 +78,7 @@ def _table(c: Comparison, problem: str, members: list[int]) -> RenderableType:
     for m in shown:
         arrow = "↑" if MEASURES[m].higher_is_better else "↓"
         table.add_column(f"{m} {arrow}", justify="right")
-        if m == c.primary:
+        if m == primary:
             table.add_column("IQM [95% CI]", justify="right")
             table.add_column("rank", justify="right")
     table.add_column("runs", justify="right")
@@ -88,7 +89,7 @@ def _table(c: Comparison, problem: str, members: list[int]) -> RenderableType:
         for m in shown:
             a = c.aggregates.get((i, m))
             cells.append(_mean(a))
-            if m == c.primary:
+            if m == primary:
                 cells += [_iqm(a), "—" if a is None or a.rank is None else f"{a.rank:g}"]
         cells.append(f"{done}/{len(v.tasks)}")
         table.add_row(v.label, *cells)
@@ -99,13 +100,14 @@ def _improvement(c: Comparison, problem: str, members: list[int]) -> RenderableT
     """P(row better than column) on the primary measure, with its 95% CI."""
     from rich.table import Table
 
+    primary = c.primary[problem]
     pairs = {(p.x, p.y): p for p in c.improvements
-             if p.problem == problem and p.measure == c.primary}
+             if p.problem == problem and p.measure == primary}
     if not pairs:
         return None
     ids = [c.plan.variants[i].id for i in members]
     labels = {c.plan.variants[i].id: c.plan.variants[i].label for i in members}
-    table = Table(title=f"probability of improvement on {c.primary}: P(row better than "
+    table = Table(title=f"probability of improvement on {primary}: P(row better than "
                         "column) [95% CI]", title_justify="left")
     table.add_column("", style="cyan", no_wrap=True)
     for y in ids:
@@ -115,14 +117,19 @@ def _improvement(c: Comparison, problem: str, members: list[int]) -> RenderableT
         for y in ids:
             if (x, y) in pairs:
                 p = pairs[(x, y)]
-                row.append(f"{p.probability:.2f} [{p.ci95[0]:.2f}, {p.ci95[1]:.2f}]")
+                row.append(_chance(p.probability, p.ci95))
             elif (y, x) in pairs:  # P(X better than Y) = 1 − P(Y better than X)
                 p = pairs[(y, x)]
-                row.append(f"{1 - p.probability:.2f} [{1 - p.ci95[1]:.2f}, {1 - p.ci95[0]:.2f}]")
+                flipped = None if p.ci95 is None else (1 - p.ci95[1], 1 - p.ci95[0])
+                row.append(_chance(1 - p.probability, flipped))
             else:
                 row.append("")
         table.add_row(labels[x], *row)
     return table
+
+
+def _chance(p: float, ci: tuple[float, float] | None) -> str:
+    return f"{p:.2f}" if ci is None else f"{p:.2f} [{ci[0]:.2f}, {ci[1]:.2f}]"
 
 
 def _curves(c: Comparison, members: list[int], width: int) -> RenderableType | None:
@@ -173,10 +180,7 @@ def _footer(c: Comparison) -> RenderableType:
              f"({c.backend}, {c.jobs} job{'s' * (c.jobs != 1)})"]
     if c.cache is not None:
         parts.append(f"cache: {c.cache[0]} hits, {c.cache[1]} misses")
-    text = Text("; ".join(parts), style="dim")
-    for line in c.failures():
-        text.append("\n" + line, style="red")
-    return text
+    return Text("; ".join(parts), style="dim")
 
 
 class ProgressBar:

@@ -208,8 +208,7 @@ def _floats(values: Iterable[float | None]) -> np.ndarray:
 def _interval_rows(comparison: Mapping[str, Any], colors: Mapping[str, Any]) -> list[Row]:
     """A panel per measure: the primary one, and optimality_ratio if the runs have it."""
     found = {a["measure"] for a in comparison.get("aggregates", [])}
-    wanted = [m for m in (comparison.get("primary"), "optimality_ratio")
-              if isinstance(m, str) and m in found]
+    wanted = [m for m in (*_primaries(comparison), "optimality_ratio") if m in found]
     panels = [_intervals_panel(comparison, m, colors) for m in dict.fromkeys(wanted)]
     rows = len(comparison["runs"]) + len(_problems(comparison))
     return _chunks(panels, 1.3 + BAR_ROW * rows) if panels else []
@@ -283,15 +282,21 @@ def _problems(comparison: Mapping[str, Any]) -> dict[str, list[Mapping[str, Any]
 def _profile_panels(comparison: Mapping[str, Any], colors: Mapping[str, Any]) -> list[Draw]:
     """The primary measure's profile: pooled over problems if it is normalized (or there is
     one problem), else one per problem."""
-    measure = comparison.get("primary")
-    if not isinstance(measure, str) or measure not in MEASURES:
-        return []
-    problems = list(_problems(comparison))
-    pooled = measure in NORMALIZED or len(problems) == 1
     rng = np.random.default_rng(PROFILE_SEED)
-    found = [profile_of(comparison, measure, rng, problem=p)
-             for p in ([None] if pooled else problems)]
+    chosen = comparison.get("primary") or {}
+    found = []
+    for measure in _primaries(comparison):
+        problems = [p for p, m in chosen.items() if m == measure]
+        pooled = measure in NORMALIZED or len(problems) == 1
+        found += [profile_of(comparison, measure, rng, problem=p)
+                  for p in ([None] if pooled else problems)]
     return [_profile_panel(p, colors) for p in found if p is not None]
+
+
+def _primaries(comparison: Mapping[str, Any]) -> list[str]:
+    """The measures the problems are ranked by (``primary``: problem -> measure), once each."""
+    chosen = comparison.get("primary") or {}
+    return [m for m in dict.fromkeys(chosen.values()) if isinstance(m, str) and m in MEASURES]
 
 
 def profile_of(comparison: Mapping[str, Any], measure: str, rng: np.random.Generator, *,
