@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from ..scores import measures_of
 from ..spec import MEASURES
 from .chart import line_chart
 
@@ -214,14 +215,13 @@ class ProgressBar:
         import json
 
         if outcome.status == "ok" and outcome.result is not None:
-            result = json.loads(outcome.result)
-            if self.measure is None:  # the comparison's primary measure, as the report picks it
+            found = measures_of(json.loads(outcome.result))
+            if self.measure is None:  # the first result's ranking measure, as the report's
                 from ..compare.report import PRIMARY
 
-                self.measure = next((m for m in PRIMARY if m in result), None)
-            value = result.get(self.measure or "")
-            if isinstance(value, int | float):
-                self.sums.setdefault(outcome.task.run, []).append(float(value))
+                self.measure = next((m for m in PRIMARY if m in found), None)
+            if self.measure in found:
+                self.sums.setdefault(outcome.task.run, []).append(found[self.measure])
         self.bar.update(self.task, advance=1, description=self._leaders())
 
     def _leaders(self) -> str:
