@@ -163,7 +163,12 @@ def test_policy_evaluation_below_the_floor_is_not_blamed_on_max_iterations() -> 
 
 def test_negative_model_at_a_floating_point_fixed_point_stops() -> None:
     """γ = 1 value iteration from V = 0 (a negative model): once BV = V exactly nothing can
-    change, so a tolerance the bound has not met is never met."""
+    change, so a tolerance the bound has not met is never met — it stops there, either at the
+    rounding floor or, where the greedy policy's value (a sparse linear solve) comes out equal
+    to V bit for bit, with a certified bound of exactly 0 (numpy 2.4 / scipy 1.17 give the
+    latter; earlier versions the former). Either way long before max_iterations, and the
+    values are V*: going from both states, V(a) = −1.3 + 0.7 V(b) and V(b) = −0.7 + 0.55 V(a),
+    so V(a) = −1.79 / 0.615 (staying never ends: −∞)."""
     spec = {
         "problem": {
             "kind": "tabular",
@@ -180,7 +185,13 @@ def test_negative_model_at_a_floating_point_fixed_point_stops() -> None:
         "solver": {"algorithm": "value_iteration", "tolerance": 1e-300},
     }
     s = rlcli.solve(spec).solution
-    assert s.stop_reason == "rounding_floor" and s.iterations < 1000, s.message
+    assert s.iterations < 1000, s.message
+    if s.stop_reason == "tolerance":  # the bound met 1e-300 only by being exactly 0
+        assert s.converged and s.error_bound == 0.0, s.message
+    else:
+        assert s.stop_reason == "rounding_floor" and not s.converged, s.message
+    va = -1.79 / 0.615
+    assert np.allclose(s.values, [va, -0.7 + 0.55 * va, 0.0], rtol=0, atol=1e-12)
 
 
 def test_a_slowly_converging_run_is_not_stopped() -> None:
