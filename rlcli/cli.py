@@ -452,8 +452,7 @@ def compare(
     Every run is an ordinary `rlcli solve` of its spec with seed i. Ctrl-C stops the runs: what
     finished is reported and written, and the exit code is 130.
     """
-    _stop_on_sigterm()
-    with _guard():
+    with _sigterm_as_interrupt(), _guard():
         if address is not None and backend != "ray":
             from .errors import Issue, SpecError
 
@@ -489,16 +488,24 @@ def compare(
         raise typer.Exit(comparison.exit_code)
 
 
-def _stop_on_sigterm() -> None:
-    """SIGTERM stops a comparison as Ctrl-C does: what finished is reported and written."""
+@contextmanager
+def _sigterm_as_interrupt() -> Iterator[None]:
+    """SIGTERM stops a comparison as Ctrl-C does (what finished is reported and written);
+    the previous handler is back afterwards (for a caller running the command in-process)."""
     import signal
-    from contextlib import suppress
 
     def handler(signum: int, frame: Any) -> None:
         raise KeyboardInterrupt
 
-    with suppress(ValueError):  # not the main thread (a test runner's worker): leave it
-        signal.signal(signal.SIGTERM, handler)
+    try:
+        previous = signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread (a test runner's worker): leave it
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
 
 
 def _compare_plan(inputs: list[Path], solvers: list[str], grid: list[str], sets: list[str],
