@@ -472,9 +472,13 @@ def compare(
         finally:
             if bar is not None:
                 bar.stop()
-        _write_comparison(comparison, output, csv, markdown, plot)
+        from .result import json_lines
+
+        data = comparison.to_dict()  # built once for the JSON, the file and the figure
+        text = json_lines(data) if output is not None or json_ else ""
+        _write_comparison(comparison, data, text, output, csv, markdown, plot)
         if json_:
-            sys.stdout.write(comparison.to_json() + "\n")
+            sys.stdout.write(text + "\n")
         elif not quiet:
             from rich.console import Console
 
@@ -566,13 +570,14 @@ def _compare_plan(inputs: list[Path], solvers: list[str], grid: list[str], sets:
     return plan, None if baseline is None else read_baseline(baseline, plan)
 
 
-def _write_comparison(comparison: Any, output: Path | None, csv: Path | None,
-                      markdown: Path | None, plot: Path | None) -> None:
-    """Each file written atomically (no half-written file, whatever happens)."""
+def _write_comparison(comparison: Any, data: dict[str, Any], text: str, output: Path | None,
+                      csv: Path | None, markdown: Path | None, plot: Path | None) -> None:
+    """Each file written atomically (no half-written file, whatever happens); ``data`` is the
+    comparison's JSON and ``text`` that JSON as text."""
     from .result import atomic_write
 
     if output is not None:
-        atomic_write(output, (comparison.to_json() + "\n").encode("utf-8"))
+        atomic_write(output, (text + "\n").encode("utf-8"))
     if csv is not None:
         atomic_write(csv, comparison.to_csv().encode("utf-8"))
     if markdown is not None:
@@ -580,7 +585,7 @@ def _write_comparison(comparison: Any, output: Path | None, csv: Path | None,
     if plot is not None:
         from .render.plot import write_plot
 
-        write_plot(comparison.to_dict(), plot)
+        write_plot(data, plot)
 
 
 @app.command()

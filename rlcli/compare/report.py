@@ -52,6 +52,18 @@ class Aggregate:
     high: float
     rank: float | None = None
 
+    def mean_text(self) -> str:
+        """``mean ± half-width`` of its 95% CI (the mean alone for one seed)."""
+        if self.ci95 is None:
+            return f"{self.mean:.4g}"
+        return f"{self.mean:.4g} ± {(self.ci95[1] - self.ci95[0]) / 2:.2g}"
+
+    def iqm_text(self) -> str:
+        """``IQM [low, high]`` of its bootstrap CI (the IQM alone for one seed)."""
+        if self.iqm_ci95 is None:
+            return f"{self.iqm:.4g}"
+        return f"{self.iqm:.4g} [{self.iqm_ci95[0]:.3g}, {self.iqm_ci95[1]:.3g}]"
+
     def to_dict(self) -> dict[str, Any]:
         return {"n": self.n, "mean": self.mean, "ci95": _pair(self.ci95), "std": self.std,
                 "median": self.median, "iqm": self.iqm, "iqm_ci95": _pair(self.iqm_ci95),
@@ -212,9 +224,10 @@ class Comparison:
         out = io.StringIO()
         writer = csv.writer(out, lineterminator="\n")
         writer.writerow(["run", "seed", "metric", "value"])
-        for row in self.to_dict()["results"]:
-            for metric, value in row.get("measures", {}).items():
-                writer.writerow([row["run"], row["seed"], metric, repr(value)])
+        for o, found in zip(self.outcomes, self.scores, strict=True):
+            for metric, value in (found or {}).items():
+                writer.writerow([self.plan.variants[o.task.run].id, o.task.seed, metric,
+                                 repr(value)])
         return out.getvalue()
 
     def to_markdown(self) -> str:
@@ -499,7 +512,4 @@ def _interval(ci: Any) -> str:
 def _cell(a: Aggregate | None) -> str:
     if a is None:
         return "—"
-    half = "" if a.ci95 is None else f" ± {(a.ci95[1] - a.ci95[0]) / 2:.3g}"
-    iqm = "" if a.iqm_ci95 is None else \
-        f" (IQM {a.iqm:.4g} [{a.iqm_ci95[0]:.4g}, {a.iqm_ci95[1]:.4g}])"
-    return f"{a.mean:.4g}{half}{iqm}"
+    return a.mean_text() if a.iqm_ci95 is None else f"{a.mean_text()} (IQM {a.iqm_text()})"

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import json
 import multiprocessing
-import os
 import signal
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
@@ -64,7 +63,13 @@ def _attempt(task: Task) -> Outcome:
         return Outcome(task, "failed", 1, error="out of memory")
     except Exception as exc:  # a bug: reported with the others, not a lost comparison
         return Outcome(task, "failed", 1, error=f"{type(exc).__name__}: {exc}")
-    return Outcome(task, "ok", 0 if result.converged else 3, result.to_json())
+    return finished(task, result.to_json(), result.converged)
+
+
+def finished(task: Task, result: str, converged: bool, *, cached: bool = False) -> Outcome:
+    """A task that solved: exit code 0, or 3 where the solver did not meet its criterion (as
+    ``rlcli solve`` gives)."""
+    return Outcome(task, "ok", 0 if converged else 3, result, cached=cached)
 
 
 def run_sequentially(tasks: list[Task], on_done: OnDone) -> None:
@@ -152,11 +157,6 @@ def _serve(conn: Any) -> None:
         conn.send(execute(task))
 
 
-def cores() -> int:
-    return len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else (
-        os.cpu_count() or 1)
-
-
 class Cache:
     """Results kept by task key (``DIR/<key>.json``): a study run again only runs what
     changed. Writes are atomic, so an interrupted write leaves no half file."""
@@ -184,7 +184,7 @@ class Cache:
             self.misses += 1
             return None
         self.hits += 1
-        return Outcome(task, "ok", 0 if converged else 3, text, cached=True)
+        return finished(task, text, bool(converged), cached=True)
 
     def put(self, outcome: Outcome) -> None:
         if outcome.status == "ok" and outcome.result is not None:

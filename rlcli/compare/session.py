@@ -8,12 +8,12 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
+from ..models import cores
 from .report import Comparison, summarize
 from .runner import (
     Cache,
     OnDone,
     Outcome,
-    cores,
     run_in_processes,
     run_sequentially,
     split_cached,

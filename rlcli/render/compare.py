@@ -44,16 +44,11 @@ def render(comparison: Comparison, console: Console) -> None:
 
 
 def _mean(a: Aggregate | None) -> str:
-    if a is None:
-        return "—"
-    return f"{a.mean:.4g}" if a.ci95 is None else f"{a.mean:.4g} ± {(a.ci95[1] - a.ci95[0]) / 2:.2g}"
+    return "—" if a is None else a.mean_text()
 
 
 def _iqm(a: Aggregate | None) -> str:
-    if a is None:
-        return "—"
-    return f"{a.iqm:.4g}" if a.iqm_ci95 is None else \
-        f"{a.iqm:.4g} [{a.iqm_ci95[0]:.3g}, {a.iqm_ci95[1]:.3g}]"
+    return "—" if a is None else a.iqm_text()
 
 
 def _shown(c: Comparison, members: list[int], primary: str | None) -> list[str]:
