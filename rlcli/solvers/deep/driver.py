@@ -1,0 +1,203 @@
+"""What every deep learner shares around its training loop: the seeds, the scoring of the trained
+policy on the system, the learning curve, the result's fields; ``deep_learner`` makes an entry.
+
+A learner module gives ``train(env, config, rng, jax) -> Trained``: one seed's compiled training
+run from the generator ``rng`` (its initial weights and the environment's draws), returning the
+trained policy as numpy data (``rlcli.networks.NetworkPolicy``), its curve and its timings.
+Each seed's policy is then run by ``continuous.rollout`` — numpy, the code ``rlcli simulate``
+runs — on the same evaluation episodes (the run's evaluation stream, as ``local_lqr`` and a
+discretization's policy are), so every solver is scored on the same starts and noise.
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ...continuous import ContinuousModel, rollout
+from ...errors import Issue, SpecError
+from ...networks import NetworkPolicy
+from .. import measures
+from ..base import INFINITE, Solution, SolverEntry, Task
+from . import runtime
+from .environment import Environment
+
+CURVE_ROWS = 200  # learning-curve rows kept per run (means over windows beyond that)
+
+
+@dataclass(frozen=True, eq=False)
+class Trained:
+    """One seed's training: the policy, and per logging point the environment steps so far,
+    the mean discounted and plain returns of the episodes finished since the last point (NaN
+    where none finished) and the mean of each loss; compile and training seconds."""
+
+    policy: NetworkPolicy
+    steps: np.ndarray
+    returns: np.ndarray
+    undiscounted: np.ndarray
+    losses: dict[str, np.ndarray]
+    compile_s: float
+    train_s: float
+    extras: dict[str, Any] = field(default_factory=dict)
+
+
+Train = Callable[[Environment, Any, np.random.Generator, Any], Trained]
+
+
+@dataclass(frozen=True)
+class DeepAlgorithm:
+    """A learner: its training function, whether it takes ``discrete`` actions, an input
+    ``box``, or both, and the tuned settings per problem kind."""
+
+    train: Train
+    actions: frozenset[str]
+    tuned: dict[str, dict[str, Any]] = field(default_factory=dict)
+
+
+def check_actions(name: str, algorithm: DeepAlgorithm, model: Any) -> None:
+    """What the learner needs of the model: a continuous system whose inputs it can act on."""
+    if not isinstance(model, ContinuousModel):
+        raise SpecError(Issue(("solver", "algorithm"), (
+            f"{name} trains on a system rlcli can step inside its compiled loop; this one is "
+            "a simulator without a step rlcli has")))
+    kind = "discrete" if model.discrete else "box"
+    if kind not in algorithm.actions:
+        other = "an input box (continuous inputs)" if kind == "discrete" else "discrete actions"
+        raise SpecError(Issue(("solver", "algorithm"), (
+            f"{name} acts on {other}; '{model.kind}' has "
+            f"{'discrete actions' if kind == 'discrete' else 'an input box'}"
+            + ("" if kind == "discrete" else
+               " (give the system discrete actions with problem.actions, or use another "
+               "learner)"))))
+
+
+def solve(name: str, algorithm: DeepAlgorithm, model: ContinuousModel, config: Any,
+          task: Task) -> Solution:
+    from .settings import tuned
+
+    check_actions(name, algorithm, model)
+    jax = runtime.modules(name)
+    config = tuned(config, algorithm.tuned, model.kind)
+    env = Environment(model, jax[1])
+    evaluation_stream = copy.deepcopy(task.rng)  # the same episodes for every seed
+    generators = task.rng.spawn(config.seeds)
+    runs, summaries = [], []
+    for i, rng in enumerate(generators):
+        started = time.perf_counter()
+        trained = algorithm.train(env, config, rng, jax)
+        episodes = rollout(model, trained.policy, config.evaluation_episodes,
+                           task.rng if i == 0 else copy.deepcopy(evaluation_stream))
+        summaries.append(episodes.summary())
+        runs.append((trained, time.perf_counter() - started))
+        if task.progress is not None:
+            task.progress(i + 1, float("nan"))
+    return _solution(name, model, config, runs, summaries, generators)
+
+
+def _solution(name: str, model: ContinuousModel, config: Any,
+              runs: list[tuple[Trained, float]], summaries: list[dict[str, Any]],
+              generators: list[np.random.Generator]) -> Solution:
+    first, _ = runs[0]
+    evaluation = summaries[0]
+    seeds = [{**measures.identity(i, g), "evaluation_return": s["mean_return"],
+              "undiscounted_return": s["mean_undiscounted_return"],
+              "success_fraction": s["success_fraction"], "compile_s": t.compile_s,
+              "train_s": t.train_s}
+             for i, (g, (t, _), s) in enumerate(zip(generators, runs, summaries, strict=True))]
+    steps = int(first.steps[-1]) if len(first.steps) else 0
+    train_s = float(np.median([t.train_s for t, _ in runs]))
+    extras: dict[str, Any] = {
+        "evaluation": evaluation,
+        "network": first.policy.to_json(),
+        "learning_curve": learning_curve([t for t, _ in runs]),
+        "losses": {k: _rows(v) for k, v in first.losses.items()},
+        "seeds": {"count": len(runs),
+                  **{k: measures.spread([r[k] for r in seeds])
+                     for k in ("evaluation_return", "undiscounted_return", "success_fraction")},
+                  "runs": seeds},
+        "steps": steps,
+        "timing": {"compile_s": first.compile_s, "train_s": first.train_s,
+                   "steps_per_second": steps / train_s if train_s > 0 else None},
+        **first.extras,
+    }
+    return Solution(values=np.zeros(0), q_values=None, policy=np.zeros(0), converged=True,
+                    iterations=len(first.steps), error_bound=float("nan"), extras=extras,
+                    message=_message(name, model, steps, len(runs), evaluation))
+
+
+def _message(name: str, model: ContinuousModel, steps: int, seeds: int,
+             evaluation: dict[str, Any]) -> str:
+    mean, plain = evaluation["mean_return"], evaluation["mean_undiscounted_return"]
+    shown = ("diverged" if mean is None else
+             f"return {mean:.4g} (undiscounted {plain:.4g})")
+    who = "seed 0 of " if seeds > 1 else ""
+    success = evaluation["success_fraction"]
+    done = "" if success is None else f", {success:.0%} succeed"
+    return (f"{name}: {steps:,} steps, {who}{seeds} seed{'s' * (seeds != 1)}; the trained "
+            f"policy over {evaluation['episodes']} episodes: {shown}{done}")
+
+
+def _rows(values: np.ndarray) -> list[float | None]:
+    kept = _windowed(np.asarray(values, float)[None, :])[0]
+    return [None if not np.isfinite(v) else float(v) for v in kept]
+
+
+def _windowed(a: np.ndarray) -> np.ndarray:
+    """Column means over consecutive windows, so at most CURVE_ROWS columns remain (NaNs
+    ignored; a window with none is NaN)."""
+    count = a.shape[1]
+    window = max(1, -(-count // CURVE_ROWS))
+    out = []
+    for start in range(0, count, window):
+        chunk = a[:, start:start + window]
+        known = np.isfinite(chunk)
+        total = np.where(known, chunk, 0.0).sum(axis=1)
+        n = known.sum(axis=1)
+        out.append(np.where(n > 0, total / np.maximum(n, 1), np.nan))
+    return np.array(out).T if out else np.zeros((len(a), 0))
+
+
+def learning_curve(runs: list[Trained]) -> list[dict[str, Any]]:
+    """Per logging point: environment steps, and the training episodes' mean discounted and
+    plain returns (mean and standard deviation over the seeds)."""
+    count = min(len(t.steps) for t in runs)
+    R = _windowed(np.array([t.returns[:count] for t in runs], float))
+    U = _windowed(np.array([t.undiscounted[:count] for t in runs], float))
+    window = max(1, -(-count // CURVE_ROWS))
+    ends = [min(s + window, count) - 1 for s in range(0, count, window)]
+    rows = []
+    for j, end in enumerate(ends):
+        r, u = R[:, j], U[:, j]
+        rows.append({"steps": float(runs[0].steps[end]),
+                     "return": _nan_mean(r), "return_std": _nan_std(r),
+                     "undiscounted_return": _nan_mean(u)})
+    return rows
+
+
+def _nan_mean(v: np.ndarray) -> float | None:
+    v = v[np.isfinite(v)]
+    return float(v.mean()) if len(v) else None
+
+
+def _nan_std(v: np.ndarray) -> float | None:
+    v = v[np.isfinite(v)]
+    return float(v.std()) if len(v) else None
+
+
+def deep_learner(name: str, config: type, algorithm: DeepAlgorithm, summary: str) -> SolverEntry:
+    """The registry entry of a deep learner."""
+
+    def run(model: Any, settings: Any, task: Task) -> Solution:
+        return solve(name, algorithm, model, settings, task)
+
+    def check(model: Any, settings: Any, directory: Any = None) -> None:
+        check_actions(name, algorithm, model)
+
+    return SolverEntry(name=name, config=config, solve=run,
+                       families=frozenset({"continuous"}), horizons=INFINITE, summary=summary,
+                       learner="deep", check=check)

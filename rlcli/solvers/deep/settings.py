@@ -1,0 +1,59 @@
+"""Settings every deep learner shares (README, "Deep RL"): the budget in environment steps, the
+seeds, the network, the step size, the discount it trains with, and how its policy is scored.
+
+``tuned(config, kind)`` fills the settings a spec leaves out with RL Baselines3 Zoo's tuned
+values for that problem kind where the Zoo has them (Raffin 2020, ``hyperparams/<algo>.yml``;
+each algorithm module lists its table and cites the entry), so naming an algorithm and a
+budget works; a key the spec gives is never changed.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import Field
+
+from ...defaults import EVALUATION_EPISODES
+from ...spec import Real, Strict
+from ..base import MAX_SEEDS
+
+Positive = Annotated[Real, Field(gt=0.0)]
+Fraction = Annotated[Real, Field(gt=0.0, le=1.0)]
+Count = Annotated[int, Field(ge=1, le=10**6, strict=True)]
+MAX_DEEP_STEPS = 10**8
+
+
+class Network(Strict):
+    """A multilayer perceptron: hidden layer sizes and their activation (the output is linear)."""
+
+    hidden: list[Annotated[int, Field(ge=1, le=4096, strict=True)]] = Field(
+        [64, 64], min_length=1, max_length=8, description="Units per hidden layer.")
+    activation: Literal["tanh", "relu"] = Field("tanh", description="After each hidden layer.")
+
+
+class DeepConfig(Strict):
+    """A neural-network learner on a continuous system."""
+
+    steps: Annotated[int, Field(ge=1, le=MAX_DEEP_STEPS, strict=True)] = Field(
+        100_000, description="Budget: environment steps per seed (all parallel environments).")
+    seeds: Annotated[int, Field(ge=1, le=MAX_SEEDS, strict=True)] = Field(
+        1, description="Independent learners; the result reports their spread.")
+    network: Network = Field(Network(), description="The networks' hidden layers.")
+    learning_rate: Positive = Field(3e-4, description="Adam's step size.")
+    discount: Annotated[Real, Field(gt=0.0, le=1.0)] | None = Field(
+        None, description="γ the learner trains with (default the problem's; the Zoo's tuned "
+                          "settings use their own for some systems). The policy is scored "
+                          "with the problem's γ.")
+    max_grad_norm: Positive | None = Field(
+        None, description="Clip each update's gradient to this global norm.")
+    evaluation_episodes: Count = Field(
+        EVALUATION_EPISODES, description="Episodes of the trained policy (its deterministic "
+        "action) on the system, the same episodes for every seed and every solver.")
+
+
+def tuned(config: Any, table: dict[str, dict[str, Any]], kind: str) -> Any:
+    """``config`` with the Zoo's values for ``kind`` where the spec gave none."""
+    values = {k: v for k, v in table.get(kind, {}).items() if k not in config.model_fields_set}
+    if "network" in values and isinstance(values["network"], dict):
+        values["network"] = Network(**values["network"])
+    return config.model_copy(update=values)
