@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from itertools import pairwise
 from typing import Any
 
 import numpy as np
@@ -70,7 +71,7 @@ def orthogonal(rng: np.random.Generator, rows: int, cols: int, gain: float) -> n
 def init_mlp(rng: np.random.Generator, sizes: Sequence[int], output_gain: float) -> Layers:
     """Orthogonal weights for layer sizes [inputs, hidden..., outputs]; zero biases."""
     layers: Layers = []
-    for i, (fan_in, fan_out) in enumerate(zip(sizes[:-1], sizes[1:], strict=True)):
+    for i, (fan_in, fan_out) in enumerate(pairwise(sizes)):
         gain = output_gain if i == len(sizes) - 2 else HIDDEN_GAIN
         layers.append((orthogonal(rng, fan_in, fan_out, gain), np.zeros(fan_out)))
     return layers

@@ -11,10 +11,17 @@ if TYPE_CHECKING:
 
 
 def render(result: Result, console: Console) -> None:
-    """Draw a result: a policy-gradient learner's (either family) with its exact diagnostics,
+    """Draw a result: a deep learner's on a continuous system (``render.deep``); a
+    policy-gradient learner's (either family) with its exact diagnostics,
     else by model family (``render.result`` for finite MDPs, ``render.lqr`` for lqr)."""
+    from .deep import is_deep
     from .gradient import is_gradient
 
+    if is_deep(result):
+        from .deep import render as draw_deep
+
+        draw_deep(result, console)
+        return
     if is_gradient(result):
         from .gradient import render as draw_gradient
 

@@ -96,7 +96,33 @@ def solve(name: str, algorithm: DeepAlgorithm, model: ContinuousModel, config: A
         runs.append((trained, time.perf_counter() - started))
         if task.progress is not None:
             task.progress(i + 1, float("nan"))
-    return _solution(name, model, config, runs, summaries, generators)
+    solution = _solution(name, model, config, runs, summaries, generators)
+    solution.extras["references"] = references(model, evaluation_stream,
+                                               config.evaluation_episodes)
+    return solution
+
+
+def references(model: ContinuousModel, stream: np.random.Generator,
+               episodes: int) -> dict[str, Any]:
+    """What the trained policy is measured against on the same episodes: the LQR design about
+    the system's equilibrium (``local_lqr``'s gain), where the system has one and the design
+    exists. (The discretized-DP reference is a solve of its own: ``rlcli compare`` runs it
+    beside, on the same episodes.)"""
+    from ...problems.control import linear_controller
+    from .. import lq_kernels
+    from ..local_lqr import Config as LocalLQR
+    from ..local_lqr import design
+
+    if model.equilibrium is None:
+        return {}
+    try:
+        lin, lq_model = design(model, LocalLQR(algorithm="local_lqr"))
+    except SpecError:  # no LQR design at this point (the cost gives no weights, …)
+        return {}
+    _, K, _ = lq_kernels.dare(lq_model)
+    runs = rollout(model, linear_controller(model, K, lin.x, lin.u), episodes,
+                   copy.deepcopy(stream))
+    return {"local_lqr": runs.summary()}
 
 
 def _solution(name: str, model: ContinuousModel, config: Any,
@@ -138,7 +164,7 @@ def _message(name: str, model: ContinuousModel, steps: int, seeds: int,
     who = "seed 0 of " if seeds > 1 else ""
     success = evaluation["success_fraction"]
     done = "" if success is None else f", {success:.0%} succeed"
-    return (f"{name}: {steps:,} steps, {who}{seeds} seed{'s' * (seeds != 1)}; the trained "
+    return (f"{steps:,} steps, {who}{seeds} seed{'s' * (seeds != 1)}; the trained "
             f"policy over {evaluation['episodes']} episodes: {shown}{done}")
 
 

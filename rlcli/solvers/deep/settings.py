@@ -52,8 +52,10 @@ class DeepConfig(Strict):
 
 
 def tuned(config: Any, table: dict[str, dict[str, Any]], kind: str) -> Any:
-    """``config`` with the Zoo's values for ``kind`` where the spec gave none."""
-    values = {k: v for k, v in table.get(kind, {}).items() if k not in config.model_fields_set}
+    """``config`` with the Zoo's values for ``kind`` (else the table's ``*`` entry, the
+    algorithm's own defaults) where the spec gave none."""
+    entry = table.get(kind, table.get("*", {}))
+    values = {k: v for k, v in entry.items() if k not in config.model_fields_set}
     if "network" in values and isinstance(values["network"], dict):
         values["network"] = Network(**values["network"])
     return config.model_copy(update=values)

@@ -25,20 +25,26 @@ in the last epoch, and the entropy.
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from dataclasses import replace
+from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import Field
 
+from ...errors import Issue, SpecError
 from ...spec import Real
-from ..base import FINITE, LQ
+from ..base import FINITE, LQ, Solution, Task
+from ..deep import driver as deep
+from ..deep.ppo import ALGORITHM as NETWORK_PPO
+from ..deep.ppo import NETWORK_KEYS, NetworkKeys
 from .driver import Agent, Algorithm, Context, Improvement, gradient_learner
 from .rollouts import Batch, gae
 from .settings import CriticRate, GradientConfig
 
 
-class Config(GradientConfig, CriticRate):
-    """PPO-clip (Algorithm 5) with GAE(λ)."""
+class Config(GradientConfig, CriticRate, NetworkKeys):
+    """PPO-clip (Algorithm 5) with GAE(λ): softmax or linear policies on finite MDPs and lqr,
+    network policies on continuous systems (``rlcli.solvers.deep.ppo``)."""
 
     algorithm: Literal["ppo"]
     gae_lambda: Annotated[Real, Field(ge=0.0, le=1.0)] = Field(
@@ -109,7 +115,51 @@ def improve(ctx: Context, agent: Agent, batch: Batch) -> Improvement:
                             "entropy": entropy})
 
 
-ENTRY = gradient_learner(
+# Keys of the tabular and linear policies' learner that a network policy has no use for.
+POLICY_GRADIENT_KEYS = ("actor", "critic_rate", "batch", "episodes", "optimizer", "max_steps",
+                        "time_limit")
+
+
+def _check(model: Any, config: Config, directory: Any) -> None:
+    """The keys fit the policy the model calls for, then that policy's own checks."""
+    given = config.model_fields_set
+    if model.family != "continuous" and model.family != "simulator":
+        for key in (k for k in NETWORK_KEYS if k in given):
+            raise SpecError(Issue(("solver", key), (
+                f"{key} sets up a network policy, which ppo trains on a continuous system; "
+                f"on this '{model.family}' problem it learns a "
+                f"{'softmax' if model.family == 'finite' else 'linear-Gaussian'} policy"),
+                key=True))
+        _POLICY_GRADIENT.check(model, config, directory)  # type: ignore[misc]
+        return
+    for key in (k for k in POLICY_GRADIENT_KEYS if k in given):
+        why = ("the system's own time limit is problem.max_steps" if key == "max_steps" else
+               "the budget of a network policy is `steps`" if key == "episodes" else
+               "the network's optimizer is Adam" if key == "optimizer" else
+               "the compiled loop runs to its budget" if key == "time_limit" else
+               "a network policy has `envs` × `rollout_steps` steps a batch" if key == "batch"
+               else "a network policy's critic is a network, fit in the same loss"
+               if key == "critic_rate" else "a network policy is set up by `network`")
+        raise SpecError(Issue(("solver", key), (
+            f"{key} applies to ppo's softmax and linear policies (finite MDPs, lqr); on a "
+            f"continuous system {why}"), key=True))
+    if config.learning_rate.kind == "visits":
+        raise SpecError(Issue(("solver", "learning_rate"), (
+            "a network's step size follows the updates: a number, or a constant, linear or "
+            "exponential schedule")))
+    deep.check_actions("ppo", NETWORK_PPO, model)
+
+
+def _solve(model: Any, config: Config, task: Task) -> Solution:
+    if model.family == "continuous":
+        return deep.solve("ppo", NETWORK_PPO, model, config, task)
+    return _POLICY_GRADIENT.solve(model, config, task)
+
+
+_POLICY_GRADIENT = gradient_learner(
     "ppo", Config, Algorithm(Context.on_policy, improve, setup),
-    "PPO-clip, Algorithm 5: clipped surrogate (3.173) with GAE(λ) (3.169), minibatch epochs",
+    "PPO-clip, Algorithm 5: clipped surrogate (3.173) with GAE(λ) (3.169), minibatch epochs; "
+    "softmax (finite), linear-Gaussian (lqr) or network policies (continuous systems)",
     FINITE | LQ)
+ENTRY = replace(_POLICY_GRADIENT, solve=_solve, check=_check,
+                families=_POLICY_GRADIENT.families | {"continuous"})

@@ -1,0 +1,244 @@
+"""PPO with neural policies on a continuous system — Algorithm 5 of the reference chapter
+(§3.4.10; Schulman et al. 2017) with GAE(λ) (3.169)–(3.171) (Schulman et al. 2016), as one
+compiled loop (the PureJaxRL layout: Lu et al. 2022): the ``ppo`` algorithm's solve on a
+``continuous`` model (on a finite MDP or lqr it is ``rlcli.solvers.gradient.ppo``).
+
+Per update, from the parameters θ_old:
+
+1. ``envs`` environments each run ``rollout_steps`` steps of π_θold, restarting ended episodes.
+2. δ_t = r_t + γ·(1 − terminated_t)·V(x'_t) − V(x_t), with x'_t the state the step reached
+   (so a truncation at the time limit bootstraps, a termination does not), and
+   Â_t = δ_t + γλ(1 − done_t)·Â_{t+1}; the critic's targets are Â_t + V(x_t) (3.168).
+3. ``epochs`` passes over the rollout in shuffled minibatches of ``minibatch`` samples, each one
+   Adam step on the loss −L^CLIP + c_V·mean (V(x) − target)² − c_H·mean H(π(·|x)) (3.173)–(3.175),
+   the advantages normalized over each minibatch (as Stable-Baselines3 does).
+
+The actor and the critic are separate MLPs (``network``; orthogonal initialization, output
+gains 0.01 and 1). The policy is categorical over discrete actions, or a diagonal Gaussian
+N(μ_θ(x), diag σ²) with a *state-independent* learned log σ (``log_std_init``) whose samples the
+environment *clips* into the input box (as Stable-Baselines3 and PureJaxRL do; the log-probability
+is the unclipped sample's). The trained policy the result stores is deterministic: the argmax of
+the logits, or the mean μ_θ(x) clipped into the box.
+
+Tuned settings (``TUNED``) are RL Baselines3 Zoo's ``hyperparams/ppo.yml``: CartPole-v1
+(n_envs 8, n_steps 32, batch_size 256, gae_lambda 0.8, gamma 0.98, n_epochs 20, ent_coef 0,
+learning_rate lin_0.001, clip_range lin_0.2 — rlcli's clip stays 0.2, it does not anneal),
+Pendulum-v1 (n_envs 4, n_steps 1024, gae_lambda 0.95, gamma 0.9, n_epochs 10, lr 1e-3,
+clip 0.2; the Zoo adds gSDE exploration, which rlcli does not have), Acrobot-v1 and
+MountainCar-v0 (n_envs 16, n_steps 256, gae_lambda 0.94/0.98, gamma 0.99, n_epochs 4,
+ent_coef 0, normalize — rlcli does not normalize observations).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+import numpy as np
+from pydantic import Field
+
+from ... import schedules
+from ...networks import NetworkPolicy, mlp
+from ...spec import Real, Strict
+from . import compiled
+from .driver import DeepAlgorithm, Trained
+from .environment import Environment
+from .settings import Network
+
+Count = Annotated[int, Field(ge=1, le=100_000, strict=True)]
+
+
+class NetworkKeys(Strict):
+    """The ``ppo`` keys that apply to a network policy on a continuous system only."""
+
+    network: Network | None = Field(
+        None, description="Network policies (continuous systems): the actor's and the "
+                          "critic's hidden layers; default {hidden: [64, 64], activation: tanh}.")
+    envs: Count | None = Field(
+        None, description="Network policies: parallel environments (default 8).")
+    rollout_steps: Count | None = Field(
+        None, description="Network policies: steps each environment runs per update "
+                          "(default 128).")
+    value_coef: Annotated[Real, Field(ge=0.0)] | None = Field(
+        None, description="Network policies: weight c_V of the critic's squared error in the "
+                          "loss (default 0.5).")
+    log_std_init: Annotated[Real, Field(ge=-20.0, le=5.0)] | None = Field(
+        None, description="Network policies on an input box: ln σ of the Gaussian at the "
+                          "start (default 0), then learned.")
+    discount: Annotated[Real, Field(gt=0.0, le=1.0)] | None = Field(
+        None, description="Network policies: γ the learner trains with (default the "
+                          "problem's); the policy is scored with the problem's γ.")
+    evaluation_episodes: Count | None = Field(
+        None, description="Network policies: episodes of the trained policy on the system, "
+                          "the same for every seed and solver (default 100).")
+
+
+NETWORK_KEYS = tuple(NetworkKeys.model_fields)
+# What the policy-gradient defaults become for a network policy (SB3's PPO defaults, scaled to
+# the parallel environments' batch), then the Zoo's tuned values per kind.
+DEFAULTS: dict[str, Any] = {
+    "network": {"hidden": [64, 64], "activation": "tanh"}, "envs": 8, "rollout_steps": 128,
+    "value_coef": 0.5, "log_std_init": 0.0, "evaluation_episodes": 100, "steps": 100_000,
+    "learning_rate": 3e-4, "minibatch": 256, "epochs": 10, "max_grad_norm": 0.5,
+}
+TUNED: dict[str, dict[str, Any]] = {
+    "*": DEFAULTS,
+    "cartpole": {**DEFAULTS, "envs": 8, "rollout_steps": 32, "minibatch": 256,
+                 "gae_lambda": 0.8, "discount": 0.98, "epochs": 20,
+                 "learning_rate": {"kind": "linear", "start": 1e-3, "end": 0.0}},
+    "pendulum": {**DEFAULTS, "envs": 4, "rollout_steps": 1024, "minibatch": 64,
+                 "gae_lambda": 0.95, "discount": 0.9, "epochs": 10, "learning_rate": 1e-3},
+    "acrobot": {**DEFAULTS, "envs": 16, "rollout_steps": 256, "minibatch": 256,
+                "gae_lambda": 0.94, "discount": 0.99, "epochs": 4, "steps": 1_000_000},
+    "mountain_car": {**DEFAULTS, "envs": 16, "rollout_steps": 16, "minibatch": 64,
+                     "gae_lambda": 0.98, "discount": 0.99, "epochs": 4, "steps": 1_000_000},
+}
+
+
+def learning_rates(config: Any, updates: int) -> np.ndarray:
+    """α at each update: the schedule over the updates (a number is a constant)."""
+    rate = config.learning_rate
+    if isinstance(rate, dict):
+        rate = schedules.LinearSchedule.model_validate(rate)
+    if isinstance(rate, int | float):
+        return np.full(updates, float(rate), np.float32)
+    return np.array([schedules.value(rate, k, updates) for k in range(updates)], np.float32)
+
+
+def gae(jnp: Any, lax: Any, rewards: Any, values: Any, next_values: Any, terminated: Any,
+        done: Any, gamma: float, lam: float) -> Any:
+    """Â_t (T, b) by the backward recursion of step 2 (module docstring)."""
+    deltas = rewards + gamma * (1.0 - terminated) * next_values - values
+
+    def back(later: Any, xs: Any) -> tuple[Any, Any]:
+        delta, ended = xs
+        advantage = delta + gamma * lam * (1.0 - ended) * later
+        return advantage, advantage
+
+    _, advantages = lax.scan(back, jnp.zeros_like(deltas[0]), (deltas, done), reverse=True)
+    return advantages
+
+
+def train(env: Environment, config: Any, rng: np.random.Generator, modules: Any) -> Trained:
+    jax, jnp, optax = modules
+    lax = jax.lax
+    E, T = config.envs, config.rollout_steps
+    updates = max(1, config.steps // (E * T))
+    discrete = env.n_actions > 0
+    hidden, activation = list(config.network.hidden), config.network.activation
+    outputs = env.n_actions if discrete else env.n_inputs
+    params = {
+        "actor": compiled.network(rng, jnp, [env.n_features, *hidden, outputs], 0.01),
+        "critic": compiled.network(rng, jnp, [env.n_features, *hidden, 1], 1.0),
+        "log_std": jnp.full(env.n_inputs, config.log_std_init, jnp.float32),
+    }
+    key = jax.random.PRNGKey(int(rng.integers(0, 2**31 - 1)))
+    first = env.reset(env.model.reset(rng, E))
+    draws = env.draws(rng, updates * T, E)
+    draws = tuple(jnp.asarray(d.reshape(updates, T, E, -1)) for d in draws)
+    rates = jnp.asarray(learning_rates(config, updates))
+    gamma = float(config.discount or env.model.discount)
+    lam, clip = float(config.gae_lambda), float(config.clip)
+    samples = T * E
+    minibatch = min(config.minibatch, samples)
+    minibatches = max(1, samples // minibatch)
+    adam = optax.chain(*([optax.clip_by_global_norm(config.max_grad_norm)]
+                         if config.max_grad_norm else []), optax.scale_by_adam(eps=1e-5))
+
+    def value(p: Any, obs: Any) -> Any:
+        return mlp(jnp, p["critic"], obs, activation)[:, 0]
+
+    def log_prob(p: Any, obs: Any, action: Any) -> tuple[Any, Any]:
+        """(ln π(action | obs), the entropy H(π(· | obs))) of each sample."""
+        out = mlp(jnp, p["actor"], obs, activation)
+        if discrete:
+            logp = jax.nn.log_softmax(out)
+            chosen = jnp.take_along_axis(logp, action[:, None], axis=1)[:, 0]
+            return chosen, -(jnp.exp(logp) * logp).sum(axis=1)
+        log_std = p["log_std"]
+        z = (action - out) / jnp.exp(log_std)
+        logp = (-0.5 * z**2 - log_std - 0.5 * np.log(2 * np.pi)).sum(axis=1)
+        entropy = (log_std + 0.5 * np.log(2 * np.pi * np.e)).sum() * jnp.ones(len(out))
+        return logp, entropy
+
+    def act(p: Any, k: Any, obs: Any) -> Any:
+        out = mlp(jnp, p["actor"], obs, activation)
+        if discrete:
+            return jax.random.categorical(k, out)
+        return out + jnp.exp(p["log_std"]) * jax.random.normal(k, out.shape)
+
+    def loss(p: Any, batch: dict[str, Any]) -> tuple[Any, dict[str, Any]]:
+        logp, entropy = log_prob(p, batch["obs"], batch["action"])
+        log_ratio = logp - batch["logp"]
+        ratio = jnp.exp(log_ratio)
+        a = batch["advantage"]
+        a = (a - a.mean()) / (a.std() + 1e-8)
+        surrogate = jnp.minimum(ratio * a, jnp.clip(ratio, 1 - clip, 1 + clip) * a).mean()
+        value_loss = ((value(p, batch["obs"]) - batch["target"]) ** 2).mean()
+        total = -surrogate + config.value_coef * value_loss - config.entropy_coef * entropy.mean()
+        return total, {"policy_loss": -surrogate, "value_loss": value_loss,
+                       "entropy": entropy.mean(),
+                       "approx_kl": ((ratio - 1) - log_ratio).mean(),
+                       "clip_fraction": (jnp.abs(ratio - 1) > clip).mean()}
+
+    def sgd_step(carry: Any, batch: dict[str, Any]) -> tuple[Any, Any]:
+        p, opt, rate = carry
+        grads, stats = jax.grad(loss, has_aux=True)(p, batch)
+        step, opt = adam.update(grads, opt, p)
+        p = jax.tree_util.tree_map(lambda w, s: w - rate * s, p, step)
+        return (p, opt, rate), stats
+
+    def env_step(carry: Any, xs: Any) -> tuple[Any, Any]:
+        state, p, k = carry
+        start, noise = xs
+        k, sub = jax.random.split(k)
+        obs = env.observe(state.x)
+        action = act(p, sub, obs)
+        state, t = env.step(state, action, start, noise)
+        logp, _ = log_prob(p, obs, action)
+        return (state, p, k), (t, logp)
+
+    def update(carry: Any, xs: Any) -> tuple[Any, Any]:
+        state, p, opt, k = carry
+        starts, noise, rate = xs
+        (state, _, k), (t, logp) = lax.scan(env_step, (state, p, k), (starts, noise))
+        values = jax.vmap(lambda o: value(p, o))(t.obs)
+        next_values = jax.vmap(lambda o: value(p, o))(t.next_obs)
+        advantage = gae(jnp, lax, t.reward, values, next_values,
+                        t.terminated.astype(jnp.float32), t.done.astype(jnp.float32),
+                        gamma, lam)
+        flat = {"obs": t.obs.reshape(samples, -1), "action": t.action.reshape(
+                    (samples,) if discrete else (samples, -1)),
+                "logp": logp.reshape(samples), "advantage": advantage.reshape(samples),
+                "target": (advantage + values).reshape(samples)}
+
+        def epoch(c: Any, k_epoch: Any) -> tuple[Any, Any]:
+            order = jax.random.permutation(k_epoch, samples)[:minibatches * minibatch]
+            shuffled = jax.tree_util.tree_map(
+                lambda a: a[order].reshape(minibatches, minibatch, *a.shape[1:]), flat)
+            return lax.scan(sgd_step, c, shuffled)
+
+        k, sub = jax.random.split(k)
+        (p, opt, _), stats = lax.scan(epoch, (p, opt, rate),
+                                      jax.random.split(sub, config.epochs))
+        log = {**compiled.episode_log(jnp, t),
+               **{name: v[-1].mean() for name, v in stats.items()}}  # the last epoch's
+        return (state, p, opt, k), log
+
+    def run(p: Any, k: Any, starts: Any, noise: Any) -> Any:
+        carry = (first, p, adam.init(p), k)
+        (_, p, _, _), log = lax.scan(update, carry, (starts, noise, rates))
+        return p, log
+
+    (trained, log), compile_s, train_s = compiled.timed(jax, run, params, key, *draws)
+    returns, undiscounted = compiled.curve_of(log)
+    low, high = env.model.input_low, env.model.input_high
+    policy = NetworkPolicy("logits" if discrete else "mean", compiled.to_numpy(trained["actor"]),
+                           activation, env.model.periodic, low, high, env.model.actions)
+    losses = {k: np.asarray(log[k], float) for k in
+              ("policy_loss", "value_loss", "entropy", "approx_kl", "clip_fraction")}
+    extras = {} if discrete else {"std": np.exp(np.asarray(trained["log_std"], float)).tolist()}
+    return Trained(policy, np.arange(1, updates + 1) * samples, returns, undiscounted, losses,
+                   compile_s, train_s, extras)
+
+
+ALGORITHM = DeepAlgorithm(train, frozenset({"discrete", "box"}), TUNED)
