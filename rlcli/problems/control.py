@@ -98,17 +98,21 @@ def _bang_bang(system: System, K: np.ndarray, x_ref: np.ndarray) -> Controller:
 
 
 def _from_result(data: dict[str, Any], system: System) -> Controller:
-    """A local_lqr or lqr result's gain, or a discretized result's greedy interpolated policy;
-    refused, naming what does not fit, when the result is of another system."""
+    """A local_lqr or lqr result's gain, a discretized result's greedy interpolated policy, or
+    a deep learner's trained network (run in numpy); refused, naming what does not fit, when
+    the result is of another system."""
     if "discretization" in data and "q_values" in data:
         return _grid_policy(data, system)
-    gain = data.get("gain")
-    if gain is None:
-        raise _refuse("it has no gain (a local_lqr or lqr result) and no discretized policy")
     for key, names in (("states", system.states), ("inputs", system.inputs)):
         if key in data and list(data[key]) != list(names):
             raise _refuse(f"its {key} ({', '.join(map(str, data[key]))}) are not this "
                           f"system's ({', '.join(names)})")
+    if "network" in data:
+        return _network_policy(data["network"], system)
+    gain = data.get("gain")
+    if gain is None:
+        raise _refuse("it has no gain (a local_lqr or lqr result), no discretized policy and "
+                      "no network")
     K = _gain(gain, system, ("policy", "path"))
     point = (data.get("linearization") or {}).get("at") or data.get("operating_point")
     if point is None:
@@ -137,6 +141,20 @@ def _grid_policy(data: dict[str, Any], system: System) -> Controller:
         return GridController(grid, q.T)
     except (KeyError, TypeError, ValueError, AttributeError) as exc:
         raise _refuse(f"its discretization does not fit this system ({exc})") from None
+
+
+def _network_policy(data: Any, system: System) -> Controller:
+    from ..continuous import ContinuousModel
+    from ..networks import network_from_json
+
+    try:
+        policy = network_from_json(data)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise _refuse(f"its network is not readable ({exc})") from None
+    periodic = system.periodic if isinstance(system, ContinuousModel) else None
+    if periodic is not None and tuple(periodic) != policy.periodic:
+        raise _refuse("its network observes other angles than this system has")
+    return policy
 
 
 def _refuse(why: str) -> SpecError:
