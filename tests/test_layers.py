@@ -16,7 +16,7 @@ LAYERS = [
     ["loader", "validation"],
     ["spec", "schedules", "arrays"],
     ["models", "linear_systems", "sampler", "envs", "continuous", "expressions", "discretize",
-     "linearize"],
+     "linearize", "networks"],
     ["problems"],
     ["solvers"],
     ["result", "scores"],

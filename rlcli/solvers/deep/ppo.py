@@ -26,7 +26,8 @@ learning_rate lin_0.001, clip_range lin_0.2 — rlcli's clip stays 0.2, it does 
 Pendulum-v1 (n_envs 4, n_steps 1024, gae_lambda 0.95, gamma 0.9, n_epochs 10, lr 1e-3,
 clip 0.2; the Zoo adds gSDE exploration, which rlcli does not have), Acrobot-v1 and
 MountainCar-v0 (n_envs 16, n_steps 256, gae_lambda 0.94/0.98, gamma 0.99, n_epochs 4,
-ent_coef 0, normalize — rlcli does not normalize observations).
+ent_coef 0, normalize — rlcli does not normalize observations). The rotary pendulum has no
+Zoo entry; its settings are rlcli's own (``log_std_init`` −1, learning rate 10⁻³).
 """
 
 from __future__ import annotations
@@ -87,6 +88,9 @@ TUNED: dict[str, dict[str, Any]] = {
                  "learning_rate": {"kind": "linear", "start": 1e-3, "end": 0.0}},
     "pendulum": {**DEFAULTS, "envs": 4, "rollout_steps": 1024, "minibatch": 64,
                  "gae_lambda": 0.95, "discount": 0.9, "epochs": 10, "learning_rate": 1e-3},
+    # No Zoo entry: rlcli's own, measured (README): σ = e⁻¹ at the start keeps the balancing
+    # pendulum near upright while it learns (σ = 1 let it fall and learn to hang).
+    "rotary_pendulum": {**DEFAULTS, "log_std_init": -1.0, "learning_rate": 1e-3},
     "acrobot": {**DEFAULTS, "envs": 16, "rollout_steps": 256, "minibatch": 256,
                 "gae_lambda": 0.94, "discount": 0.99, "epochs": 4, "steps": 1_000_000},
     "mountain_car": {**DEFAULTS, "envs": 16, "rollout_steps": 16, "minibatch": 64,

@@ -1,0 +1,290 @@
+"""PPO with network policies on continuous systems (rlcli.solvers.deep.ppo), the networks as data
+(rlcli.networks), and what every deep result shares: scored in numpy, run by ``simulate``
+without JAX, reproducible from the seed.
+
+The learning tests run the issue's tasks at RL Baselines3 Zoo's budgets (10^5 steps) on fixed
+seeds; each takes 10–25 s here. Their thresholds are the issue's (cart-pole: evaluation
+return ≥ 475 of 500; pendulum ≥ −200, Gymnasium's swing-up reward; the rotary pendulum held
+upright in every episode), met by every seed, not by the mean: measured, cart-pole seeds reach
+500, the pendulum's −172 and −175, the rotary pendulum's −6.2 and −5.7 with 100% success.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+jax = pytest.importorskip("jax")
+
+import rlcli  # noqa: E402
+from rlcli import api  # noqa: E402
+from rlcli.continuous import evaluation_rng, rollout  # noqa: E402
+from rlcli.networks import (  # noqa: E402
+    NetworkPolicy,
+    feature_count,
+    features,
+    init_mlp,
+    mlp,
+    network_from_json,
+    orthogonal,
+)
+from rlcli.solvers.deep import ppo as deep_ppo  # noqa: E402
+from rlcli.solvers.gradient.rollouts import Batch, gae  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def solve(tmp_path: Path, problem: dict[str, Any], solver: dict[str, Any],
+          seed: int = 0) -> dict[str, Any]:
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(json.dumps({"problem": problem, "solver": solver, "seed": seed}))
+    return json.loads(rlcli.solve(str(spec)).to_json())
+
+
+# --- pieces -------------------------------------------------------------------------------------
+
+def test_gae_matches_the_policy_gradient_learners_numpy_gae() -> None:
+    """The compiled recursion over an auto-resetting stream equals rollouts.gae on the same
+    episodes laid out one per column: environment 0 runs an episode that terminates at step 2
+    and then one truncated by the end of the rollout; environment 1 one episode truncated at
+    step 3 by the time limit and a new one."""
+    jnp = jax.numpy
+    rng = np.random.default_rng(3)
+    T, gamma, lam = 6, 0.9, 0.8
+    r, v, v_next = rng.normal(size=(3, T, 2))
+    terminated = np.zeros((T, 2), bool)
+    done = np.zeros((T, 2), bool)
+    terminated[2, 0] = done[2, 0] = True
+    done[3, 1] = True  # truncated: bootstraps from v_next[3, 1]
+    got = np.asarray(deep_ppo.gae(jnp, jax.lax, jnp.asarray(r), jnp.asarray(v),
+                                  jnp.asarray(v_next), jnp.asarray(terminated, jnp.float32),
+                                  jnp.asarray(done, jnp.float32), gamma, lam))
+    # The same four episodes padded to length T, one per column.
+    spans = [(0, 0, 3), (0, 3, 6), (1, 0, 4), (1, 4, 6)]
+    shape = (T, len(spans))
+    R, V, VN = np.zeros(shape), np.zeros(shape), np.zeros(shape)
+    term, alive = np.zeros(shape, bool), np.zeros(shape, bool)
+    for j, (env, a, b) in enumerate(spans):
+        R[:b - a, j], V[:b - a, j], VN[:b - a, j] = r[a:b, env], v[a:b, env], v_next[a:b, env]
+        term[:b - a, j], alive[:b - a, j] = terminated[a:b, env], True
+    batch = Batch(x=np.zeros(shape), u=np.zeros(shape), r=R, x_next=np.zeros(shape),
+                  terminated=term, alive=alive, logp=np.zeros(shape))
+    want = gae(batch, V, VN, gamma, lam)
+    for j, (env, a, b) in enumerate(spans):
+        np.testing.assert_allclose(got[a:b, env], want[:b - a, j], rtol=1e-5, atol=1e-6)
+
+
+def test_orthogonal_initialization_is_orthonormal_times_the_gain() -> None:
+    rng = np.random.default_rng(0)
+    for rows, cols in ((8, 3), (3, 8), (5, 5)):
+        w = orthogonal(rng, rows, cols, 2.0)
+        gram = w.T @ w if rows >= cols else w @ w.T
+        np.testing.assert_allclose(gram, 4.0 * np.eye(min(rows, cols)), atol=1e-12)
+
+
+def test_features_put_angles_on_the_circle() -> None:
+    x = np.array([[np.pi, 0.5], [0.0, -1.0]])
+    f = features(np, x, (True, False))
+    np.testing.assert_allclose(f, [[-1.0, 0.0, 0.5], [1.0, 0.0, -1.0]], atol=1e-15)
+    assert feature_count((True, False)) == 3
+    assert features(np, x, (False, False)) is x
+
+
+def test_the_same_forward_pass_in_numpy_and_jax() -> None:
+    rng = np.random.default_rng(1)
+    layers = init_mlp(rng, [3, 16, 16, 2], 0.01)
+    z = rng.normal(size=(7, 3))
+    for activation in ("tanh", "relu"):
+        np.testing.assert_allclose(
+            np.asarray(mlp(jax.numpy, [(jax.numpy.asarray(w), jax.numpy.asarray(b))
+                                       for w, b in layers], jax.numpy.asarray(z), activation)),
+            mlp(np, layers, z, activation), rtol=1e-5, atol=1e-6)
+
+
+def test_a_network_round_trips_through_json() -> None:
+    rng = np.random.default_rng(2)
+    policy = NetworkPolicy("tanh", init_mlp(rng, [3, 4, 1], 1.0), "relu", (True, False),
+                           np.array([-2.0]), np.array([2.0]))
+    again = network_from_json(json.loads(json.dumps(policy.to_json())))
+    x = rng.normal(size=(5, 2))
+    np.testing.assert_array_equal(again(x), policy(x))
+    assert np.all(np.abs(policy(x)) <= 2.0)
+
+
+@pytest.mark.parametrize("broken, message", [
+    ({"head": "softmax"}, "network.head"),
+    ({"activation": "gelu"}, "network.activation"),
+    ({"layers": []}, "at least one layer"),
+    ({"periodic": [False, False]}, "does not take this state's features"),
+])
+def test_a_broken_network_is_refused_with_the_reason(broken: dict[str, Any],
+                                                     message: str) -> None:
+    rng = np.random.default_rng(2)
+    data = NetworkPolicy("mean", init_mlp(rng, [3, 4, 1], 1.0), "tanh", (True, False),
+                         np.array([-2.0]), np.array([2.0])).to_json()
+    with pytest.raises(ValueError, match=message):
+        network_from_json({**data, **broken})
+
+
+def test_sixteen_seeds_networks_initialize_and_run_under_a_timeout() -> None:
+    """The issue's pitfall: jaxlib 0.10.2 was seen to hang in a jitted, vmapped function that
+    ran batched QR factorizations (orthogonal initialization of 16 seeds at once). rlcli
+    initializes in numpy, outside any compiled region; this runs 16 seeds' initializations
+    and a vmapped forward pass over them in a fresh process, under a timeout."""
+    code = (
+        "import numpy as np, jax, jax.numpy as jnp\n"
+        "from rlcli.solvers.deep.compiled import network\n"
+        "from rlcli.networks import mlp\n"
+        "nets = [network(np.random.default_rng(s), jnp, [4, 64, 64, 2], 0.01) for s in range(16)]\n"
+        "stacked = jax.tree_util.tree_map(lambda *a: jnp.stack(a), *nets)\n"
+        "out = jax.jit(jax.vmap(lambda p: mlp(jnp, p, jnp.ones((8, 4)), 'tanh')))(stacked)\n"
+        "print(out.shape)\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          timeout=120, cwd=ROOT)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "(16, 8, 2)"
+
+
+# --- learning -----------------------------------------------------------------------------------
+
+def test_ppo_balances_the_cartpole(tmp_path: Path) -> None:
+    """The Zoo's CartPole-v1 settings and budget (10^5 steps); every seed ≥ 475 of 500."""
+    result = solve(tmp_path, {"kind": "cartpole"}, {"algorithm": "ppo", "seeds": 2})
+    runs = result["seeds"]["runs"]
+    assert [r["undiscounted_return"] >= 475 for r in runs] == [True, True], runs
+    assert result["evaluation"]["success_fraction"] == 1.0
+    assert result["steps"] == 99_840  # 390 updates of 8 environments × 32 steps
+
+
+def test_ppo_swings_the_pendulum_up(tmp_path: Path) -> None:
+    """Gymnasium's Pendulum-v1 (rlcli's pendulum is it step for step) at the Zoo's 10^5
+    steps; every seed's undiscounted evaluation return ≥ −200 (measured −172 and −175)."""
+    result = solve(tmp_path, {"kind": "pendulum"}, {"algorithm": "ppo", "seeds": 2})
+    runs = result["seeds"]["runs"]
+    assert [r["undiscounted_return"] >= -200 for r in runs] == [True, True], runs
+    assert "std" in result  # the Gaussian's learned σ
+
+
+def test_ppo_balances_the_rotary_pendulum(tmp_path: Path) -> None:
+    """The chapter's Example 3.3, balance task: every episode ends upright and still (the LQR
+    reference does too; the network costs more torque: measured −6.2 against LQR's −0.47)."""
+    result = solve(tmp_path, {"kind": "rotary_pendulum", "task": "balance"},
+                   {"algorithm": "ppo", "seeds": 2})
+    assert result["seeds"]["success_fraction"]["min"] == 1.0, result["seeds"]
+    assert result["references"]["local_lqr"]["success_fraction"] == 1.0
+
+
+# --- a result's network, anywhere ---------------------------------------------------------------
+
+@pytest.fixture(scope="module")
+def cartpole_result(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, dict]:
+    tmp = tmp_path_factory.mktemp("cartpole")
+    spec = tmp / "spec.yaml"
+    spec.write_text(json.dumps({"problem": {"kind": "cartpole"},
+                                "solver": {"algorithm": "ppo", "steps": 20_000}}))
+    out = tmp / "result.json"
+    result = rlcli.solve(str(spec))
+    result.write(out)
+    return spec, out, json.loads(out.read_text())
+
+
+def test_simulate_runs_the_network_without_jax(cartpole_result: tuple[Path, Path, dict]) -> None:
+    """``rlcli simulate --policy result.json`` in a process where JAX cannot be imported gives
+    the result's own evaluation exactly (the same numpy code, the same episodes)."""
+    spec, out, data = cartpole_result
+    code = ("import sys; sys.modules['jax'] = None; sys.modules['optax'] = None\n"
+            "from rlcli.cli import main\n"
+            f"sys.argv = ['rlcli', 'simulate', {str(spec)!r}, '--policy', {str(out)!r}, "
+            "'--episodes', '100', '--json']\n"
+            "main()\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          cwd=ROOT, timeout=120)
+    assert done.returncode == 0, done.stderr
+    simulated = json.loads(done.stdout)
+    for key in ("mean_return", "mean_undiscounted_return", "mean_length"):
+        assert simulated[key] == data["evaluation"][key]
+
+
+def test_the_network_in_jax_gives_the_same_returns(
+        cartpole_result: tuple[Path, Path, dict]) -> None:
+    """The trained network run by JAX in float32 (as in training) and by numpy in float64 on
+    the same episodes: the same returns to float tolerance."""
+    spec, _, data = cartpole_result
+    policy = network_from_json(data["network"])
+    model = api.prepare(api.load(str(spec))).model
+    jnp = jax.numpy
+    layers = [(jnp.asarray(w, jnp.float32), jnp.asarray(b, jnp.float32))
+              for w, b in policy.layers]
+    forward = jax.jit(lambda x: mlp(jnp, layers, features(jnp, x, policy.periodic),
+                                    policy.activation))
+
+    def in_jax(x: np.ndarray) -> np.ndarray:
+        return policy.actions[np.argmax(np.asarray(forward(jnp.asarray(x, jnp.float32))),
+                                        axis=1)]
+
+    numpy_runs = rollout(model, policy, 100, evaluation_rng(0))
+    jax_runs = rollout(model, in_jax, 100, evaluation_rng(0))
+    np.testing.assert_allclose(jax_runs.undiscounted, numpy_runs.undiscounted, rtol=1e-6)
+    assert numpy_runs.summary()["mean_return"] == data["evaluation"]["mean_return"]
+
+
+def test_the_same_seed_trains_the_same_network(tmp_path: Path,
+                                               cartpole_result: tuple[Path, Path, dict]) -> None:
+    spec, _, data = cartpole_result
+    again = json.loads(rlcli.solve(str(spec)).to_json())
+    assert again["network"] == data["network"]
+    other = json.loads(rlcli.solve(str(spec), seed=1).to_json())
+    assert other["network"] != data["network"]
+
+
+# --- settings -------------------------------------------------------------------------------------
+
+def cli(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-m", "rlcli", *args], capture_output=True,
+                          text=True, cwd=ROOT, timeout=120)
+
+
+@pytest.mark.parametrize("problem, key, value, message", [
+    ("{kind: cartpole}", "actor", "{kind: softmax}", "actor applies to ppo's softmax"),
+    ("{kind: cartpole}", "episodes", "100", "the budget of a network policy is `steps`"),
+    ("{kind: cartpole}", "max_steps", "100", "problem.max_steps"),
+    ("{kind: gridworld, preset: frozen_lake_4x4}", "network", "{hidden: [8]}",
+     "network sets up a network policy"),
+    ("{kind: gridworld, preset: frozen_lake_4x4}", "envs", "4", "envs sets up a network"),
+])
+def test_keys_of_the_other_policy_are_refused_where_they_are(
+        tmp_path: Path, problem: str, key: str, value: str, message: str) -> None:
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(f"problem: {problem}\nsolver:\n  algorithm: ppo\n  {key}: {value}\n")
+    done = cli("validate", str(spec))
+    assert done.returncode == 2
+    assert f"spec.yaml:4:3: solver.{key}" in done.stdout + done.stderr
+    assert message in done.stdout + done.stderr
+    assert "Traceback" not in done.stderr
+
+
+def test_without_jax_a_deep_solver_names_the_install_command(tmp_path: Path) -> None:
+    spec = tmp_path / "spec.yaml"
+    spec.write_text("problem: {kind: cartpole}\nsolver: {algorithm: ppo, steps: 1000}\n")
+    code = ("import sys; sys.modules['jax'] = None\n"
+            "from rlcli.cli import main\n"
+            f"sys.argv = ['rlcli', 'solve', {str(spec)!r}]\n"
+            "main()\n")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          cwd=ROOT, timeout=120)
+    assert done.returncode == 2
+    assert 'pip install "rlcli[deep]"' in done.stdout + done.stderr
+    assert "Traceback" not in done.stderr
+
+
+def test_the_zoo_settings_fill_only_what_the_spec_leaves_out(tmp_path: Path) -> None:
+    result = solve(tmp_path, {"kind": "cartpole"},
+                   {"algorithm": "ppo", "steps": 4096, "envs": 4, "rollout_steps": 64})
+    assert result["steps"] == 4096  # 16 updates of 4 × 64, not the Zoo's 8 × 32
+    assert len(result["learning_curve"]) == 16
