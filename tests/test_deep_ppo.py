@@ -288,3 +288,19 @@ def test_the_zoo_settings_fill_only_what_the_spec_leaves_out(tmp_path: Path) -> 
                    {"algorithm": "ppo", "steps": 4096, "envs": 4, "rollout_steps": 64})
     assert result["steps"] == 4096  # 16 updates of 4 × 64, not the Zoo's 8 × 32
     assert len(result["learning_curve"]) == 16
+
+
+def test_seeds_in_worker_processes_train_what_one_process_trains(tmp_path: Path) -> None:
+    """Several seeds run one process per core (forked before JAX is imported: the command
+    line's case); the pytest process has imported JAX, so ``rlcli.solve`` here trains them one
+    after another. Both give the same networks and the same evaluations."""
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(json.dumps({"problem": {"kind": "cartpole"},
+                                "solver": {"algorithm": "ppo", "steps": 2048, "seeds": 2}}))
+    done = cli("solve", str(spec), "--json")
+    assert done.returncode == 0, done.stderr
+    forked = json.loads(done.stdout)
+    here = json.loads(rlcli.solve(str(spec)).to_json())
+    assert forked["network"] == here["network"]
+    assert [r["evaluation_return"] for r in forked["seeds"]["runs"]] == \
+        [r["evaluation_return"] for r in here["seeds"]["runs"]]

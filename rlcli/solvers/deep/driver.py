@@ -12,6 +12,9 @@ discretization's policy are), so every solver is scored on the same starts and n
 from __future__ import annotations
 
 import copy
+import multiprocessing
+import os
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -81,21 +84,13 @@ def solve(name: str, algorithm: DeepAlgorithm, model: ContinuousModel, config: A
     from .settings import tuned
 
     check_actions(name, algorithm, model)
-    jax = runtime.modules(name)
     config = tuned(config, algorithm.tuned, model.kind)
-    env = Environment(model, jax[1])
     evaluation_stream = copy.deepcopy(task.rng)  # the same episodes for every seed
     generators = task.rng.spawn(config.seeds)
-    runs, summaries = [], []
-    for i, rng in enumerate(generators):
-        started = time.perf_counter()
-        trained = algorithm.train(env, config, rng, jax)
-        episodes = rollout(model, trained.policy, config.evaluation_episodes,
-                           task.rng if i == 0 else copy.deepcopy(evaluation_stream))
-        summaries.append(episodes.summary())
-        runs.append((trained, time.perf_counter() - started))
-        if task.progress is not None:
-            task.progress(i + 1, float("nan"))
+    runs = train_seeds(name, algorithm, model, config, generators, task)
+    summaries = [rollout(model, trained.policy, config.evaluation_episodes,
+                         task.rng if i == 0 else copy.deepcopy(evaluation_stream)).summary()
+                 for i, (trained, _) in enumerate(runs)]
     solution = _solution(name, model, config, runs, summaries, generators)
     solution.extras["references"] = references(model, evaluation_stream,
                                                config.evaluation_episodes)
@@ -123,6 +118,61 @@ def references(model: ContinuousModel, stream: np.random.Generator,
     runs = rollout(model, linear_controller(model, K, lin.x, lin.u), episodes,
                    copy.deepcopy(stream))
     return {"local_lqr": runs.summary()}
+
+
+def train_seeds(name: str, algorithm: DeepAlgorithm, model: ContinuousModel, config: Any,
+                generators: list[np.random.Generator],
+                task: Task) -> list[tuple[Trained, float]]:
+    """Each seed's training, with its wall time. Several seeds run in one process per core
+    (measured in the issue: on CPU a vmap over seeds saves little, and XLA's threads in one
+    process do not speed a small network up; one process per core did), forked before JAX is
+    imported so that each worker brings up its own; otherwise one after another."""
+    workers = min(len(generators), os.cpu_count() or 1)
+    if workers > 1 and "jax" not in sys.modules and _can_fork():
+        return _forked(name, algorithm, model, config, generators, workers)
+    jax = runtime.modules(name)
+    env = Environment(model, jax[1])
+    runs = []
+    for i, rng in enumerate(generators):
+        started = time.perf_counter()
+        runs.append((algorithm.train(env, config, rng, jax), time.perf_counter() - started))
+        if task.progress is not None:
+            task.progress(i + 1, float("nan"))
+    return runs
+
+
+def _can_fork() -> bool:
+    """Fork exists here and this process may have children (a compare worker is a daemon)."""
+    return ("fork" in multiprocessing.get_all_start_methods()
+            and not multiprocessing.current_process().daemon)
+
+
+_JOB: dict[str, Any] = {}  # what forked workers inherit: the job, not pickled
+
+
+def _forked(name: str, algorithm: DeepAlgorithm, model: ContinuousModel, config: Any,
+            generators: list[np.random.Generator], workers: int) -> list[tuple[Trained, float]]:
+    _JOB.update(name=name, algorithm=algorithm, model=model, config=config)
+    try:
+        context = multiprocessing.get_context("fork")
+        with context.Pool(workers, initializer=_one_thread) as pool:
+            return pool.map(_train_one, generators, chunksize=1)
+    finally:
+        _JOB.clear()
+
+
+def _one_thread() -> None:
+    """A worker is one core's: XLA's CPU client on one thread."""
+    os.environ["XLA_FLAGS"] = (os.environ.get("XLA_FLAGS", "")
+                               + " --xla_cpu_multi_thread_eigen=false").strip()
+
+
+def _train_one(rng: np.random.Generator) -> tuple[Trained, float]:
+    started = time.perf_counter()
+    jax = runtime.modules(_JOB["name"])
+    env = Environment(_JOB["model"], jax[1])
+    trained = _JOB["algorithm"].train(env, _JOB["config"], rng, jax)
+    return trained, time.perf_counter() - started
 
 
 def _solution(name: str, model: ContinuousModel, config: Any,
