@@ -108,7 +108,8 @@ def test_shipped_system_simulates(spec: Path, tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("spec", [p for p in SPECS if p.stem in {"frozen_lake_4x4", "forest",
-                                                               "finite_horizon", "lqr_pendulum"}],
+                                                               "finite_horizon", "lqr_pendulum",
+                                                               "pendulum_ppo"}],
                          ids=lambda p: p.stem)
 def test_human_output_of_an_example(spec: Path) -> None:
     done = subprocess.run([*rlcli_command(), "solve", str(spec)], capture_output=True, text=True,
