@@ -12,6 +12,7 @@ from rich.panel import Panel
 from rich.table import Table
 from rich.text import Text
 
+from ..continuous import ContinuousModel
 from ..networks import network_from_json
 from ..result import Result
 from .chart import line_chart
@@ -27,6 +28,7 @@ def is_deep(result: Result) -> bool:
 
 def render(result: Result, console: Console) -> None:
     s, m, x = result.solution, result.model, result.solution.extras
+    assert isinstance(m, ContinuousModel)
     width = min(console.width, 100)
     info = Text()
     info.append(f"{result.spec.problem.kind}: {m.size}, γ = {m.discount:g}\n")
@@ -109,6 +111,7 @@ def phase_portrait(result: Result) -> RenderableType | None:
     """The trained policy's input over the state plane of a two-state system: one cell per
     point of a grid over the states' ranges, taller bars for larger inputs."""
     m = result.model
+    assert isinstance(m, ContinuousModel)
     if m.n_states != 2 or m.n_inputs != 1:
         return None
     policy = network_from_json(result.solution.extras["network"])

@@ -111,7 +111,7 @@ def references(model: ContinuousModel, stream: np.random.Generator,
     if model.equilibrium is None:
         return {}
     try:
-        lin, lq_model = design(model, LocalLQR(algorithm="local_lqr"))
+        lin, lq_model = design(model, LocalLQR.model_validate({"algorithm": "local_lqr"}))
     except SpecError:  # no LQR design at this point (the cost gives no weights, …)
         return {}
     _, K, _ = lq_kernels.dare(lq_model)

@@ -38,7 +38,7 @@ class DeepConfig(Strict):
         100_000, description="Budget: environment steps per seed (all parallel environments).")
     seeds: Annotated[int, Field(ge=1, le=MAX_SEEDS, strict=True)] = Field(
         1, description="Independent learners; the result reports their spread.")
-    network: Network = Field(Network(), description="The networks' hidden layers.")
+    network: Network = Field(default_factory=lambda: Network.model_validate({}), description="The networks' hidden layers.")
     learning_rate: Positive = Field(3e-4, description="Adam's step size.")
     discount: Annotated[Real, Field(gt=0.0, le=1.0)] | None = Field(
         None, description="γ the learner trains with (default the problem's; the Zoo's tuned "
