@@ -7,6 +7,8 @@ What a network sees of a system's state (``features``): each periodic component 
 its cosine and sine — continuous across ±π, as Gymnasium's Pendulum-v1 and Acrobot-v1 observe —
 and the others as they are.
 
+A finite MDP's state (an index) is seen as a one-hot vector (``NetworkPolicy.one_hot``).
+
 Initialization (``init_mlp``) is orthogonal (Saxe et al. 2014), with the gains of the PPO
 implementations that work (Engstrom et al. 2020, "Implementation matters"; Huang et al. 2022,
 "The 37 implementation details of PPO"): √2 for hidden layers, a small gain for a policy's
@@ -117,10 +119,13 @@ class NetworkPolicy:
     low: np.ndarray
     high: np.ndarray
     actions: np.ndarray | None = None
+    one_hot: int = 0  # a finite MDP's: the state index x (b, 1) seen as one of this many
 
     def output(self, x: np.ndarray) -> np.ndarray:
-        return mlp(np, self.layers, features(np, np.asarray(x, float), self.periodic),
-                   self.activation)
+        x = np.asarray(x, float)
+        seen = (np.eye(self.one_hot)[x[:, 0].astype(int)] if self.one_hot else
+                features(np, x, self.periodic))
+        return mlp(np, self.layers, seen, self.activation)
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
         """The inputs (b, m) for states (b, n)."""
@@ -140,6 +145,8 @@ class NetworkPolicy:
             "input_high": self.high.tolist(), "layers": layers_json(self.layers)}
         if self.actions is not None:
             data["actions"] = self.actions.tolist()
+        if self.one_hot:
+            data["one_hot"] = self.one_hot
         return data
 
 
@@ -158,11 +165,12 @@ def network_from_json(data: Any) -> NetworkPolicy:
         raise ValueError(f"network.activation is tanh or relu, not {activation!r}")
     layers = layers_from_json(data.get("layers") or [])
     periodic = tuple(bool(p) for p in data.get("periodic", []))
-    if layers[0][0].shape[0] != feature_count(periodic):
+    one_hot = int(data.get("one_hot", 0))
+    if layers[0][0].shape[0] != (one_hot or feature_count(periodic)):
         raise ValueError("the network's first layer does not take this state's features")
     actions = None if data.get("actions") is None else np.asarray(data["actions"], float)
     if head in ("logits", "q") and (actions is None or len(actions) != layers[-1][0].shape[1]):
         raise ValueError("a discrete network has one output per action")
     return NetworkPolicy(head, layers, activation, periodic,
                          np.asarray(data["input_low"], float),
-                         np.asarray(data["input_high"], float), actions)
+                         np.asarray(data["input_high"], float), actions, one_hot)

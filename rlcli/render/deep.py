@@ -23,10 +23,13 @@ SHADES = "▁▂▃▄▅▆▇█"
 
 
 def is_deep(result: Result) -> bool:
-    return result.model.family == "continuous" and "network" in result.solution.extras
+    return "network" in result.solution.extras
 
 
 def render(result: Result, console: Console) -> None:
+    if result.model.family == "finite":
+        render_finite(result, console)
+        return
     s, m, x = result.solution, result.model, result.solution.extras
     assert isinstance(m, ContinuousModel)
     width = min(console.width, 100)
@@ -49,6 +52,24 @@ def render(result: Result, console: Console) -> None:
     portrait = phase_portrait(result)
     if portrait is not None:
         console.print(portrait)
+
+
+def render_finite(result: Result, console: Console) -> None:
+    """On a finite MDP: the values and greedy policy of the network, scored exactly."""
+    from .result import body, header, seeds_table
+
+    x = result.solution.extras
+    console.print(header(result))
+    console.print(body(result, console.width))
+    console.print(seeds_table(x, [("V*(p(x0))", "optimal_value", None),
+                                  ("the network's greedy policy", "policy_value",
+                                   "policy_value"),
+                                  ("its value / V*", "optimality_ratio", "optimality_ratio"),
+                                  ("share of states where it is optimal", "optimal_fraction",
+                                   "optimal_fraction")], "{:.6g}"))
+    width = min(console.width, 100)
+    console.print(learning_chart(x, width))
+    console.print(losses_chart(x, width))
 
 
 def references_table(x: dict[str, Any]) -> Table:
@@ -85,9 +106,10 @@ def learning_chart(x: dict[str, Any], width: int) -> RenderableType:
     steps = [row["steps"] for row in curve]
     series: dict[str, Any] = {"training episodes": [
         np.nan if r["undiscounted_return"] is None else r["undiscounted_return"] for r in curve]}
-    series["trained policy"] = np.full(len(curve), _nan(x["evaluation"]
-                                                        ["mean_undiscounted_return"]))
-    for name, summary in x["references"].items():
+    if "evaluation" in x:
+        series["trained policy"] = np.full(len(curve), _nan(x["evaluation"]
+                                                            ["mean_undiscounted_return"]))
+    for name, summary in x.get("references", {}).items():
         series[name] = np.full(len(curve), _nan(summary["mean_undiscounted_return"]))
     count = x["seeds"]["count"]
     title = ("undiscounted return against environment steps"

@@ -23,12 +23,14 @@ from typing import Any
 import numpy as np
 
 from ...continuous import ContinuousModel, rollout
+from ...defaults import MAX_STEPS
 from ...errors import Issue, SpecError
+from ...models import FiniteMDP
 from ...networks import NetworkPolicy
 from .. import measures
 from ..base import INFINITE, Solution, SolverEntry, Task
 from . import runtime
-from .environment import Environment
+from .environment import AnyEnvironment, Environment, FiniteEnvironment
 
 CURVE_ROWS = 200  # learning-curve rows kept per run (means over windows beyond that)
 
@@ -49,7 +51,7 @@ class Trained:
     extras: dict[str, Any] = field(default_factory=dict)
 
 
-Train = Callable[[Environment, Any, np.random.Generator, Any], Trained]
+Train = Callable[[AnyEnvironment, Any, np.random.Generator, Any], Trained]
 
 
 @dataclass(frozen=True)
@@ -62,29 +64,72 @@ class DeepAlgorithm:
     tuned: dict[str, dict[str, Any]] = field(default_factory=dict)
 
 
-def check_actions(name: str, algorithm: DeepAlgorithm, model: Any) -> None:
-    """What the learner needs of the model: a continuous system whose inputs it can act on."""
+def check_actions(name: str, algorithm: DeepAlgorithm, model: Any, config: Any = None) -> None:
+    """What the learner needs of the model: a continuous system or a finite MDP whose inputs
+    it can act on (a learner of discrete actions acts on a box through ``input_levels``)."""
+    if isinstance(model, FiniteMDP):
+        _check_finite(name, algorithm, model)
+        return
     if not isinstance(model, ContinuousModel):
         raise SpecError(Issue(("solver", "algorithm"), (
             f"{name} trains on a system rlcli can step inside its compiled loop; this one is "
             "a simulator without a step rlcli has")))
-    kind = "discrete" if model.discrete else "box"
-    if kind not in algorithm.actions:
-        other = "an input box (continuous inputs)" if kind == "discrete" else "discrete actions"
+    levels = getattr(config, "input_levels", None)
+    if levels is not None and model.discrete:
+        raise SpecError(Issue(("solver", "input_levels"), (
+            f"'{model.kind}' has discrete actions already; input_levels discretizes an input "
+            "box"), key=True))
+    kind = "discrete" if model.discrete or levels is not None else "box"
+    if kind in algorithm.actions:
+        return
+    if kind == "box":
+        fix = (" — or give input_levels: K, K evenly spaced values of each input"
+               if "input_levels" in getattr(config, "model_fields", {}) else "")
         raise SpecError(Issue(("solver", "algorithm"), (
-            f"{name} acts on {other}; '{model.kind}' has "
-            f"{'discrete actions' if kind == 'discrete' else 'an input box'}"
-            + ("" if kind == "discrete" else
-               " (give the system discrete actions with problem.actions, or use another "
-               "learner)"))))
+            f"{name} acts on discrete actions; '{model.kind}' has an input box{fix}; ppo, "
+            "sac, td3 and ddpg act on a box")))
+    raise SpecError(Issue(("solver", "algorithm"), (
+        f"{name} acts on an input box (continuous inputs); '{model.kind}' has discrete "
+        "actions: use dqn or ppo")))
 
 
-def solve(name: str, algorithm: DeepAlgorithm, model: ContinuousModel, config: Any,
+def _check_finite(name: str, algorithm: DeepAlgorithm, model: FiniteMDP) -> None:
+    if "discrete" not in algorithm.actions:
+        raise SpecError(Issue(("solver", "algorithm"), (
+            f"{name} acts on an input box; a finite MDP's inputs are discrete: use dqn or ppo")))
+    live = ~model.terminal
+    if not model.available[:, live].all():
+        raise SpecError(Issue(("solver", "algorithm"), (
+            f"{name} needs every input available in every state (its network has one output "
+            f"per input); '{model.kind}' restricts some states' inputs: use a tabular learner "
+            "or ppo's softmax policy")))
+
+
+def environment(model: Any, jnp: Any, config: Any) -> AnyEnvironment:
+    """How the learner sees the model: a system's parallel environments (with its input box
+    cut into ``input_levels`` levels where asked), or a finite MDP's sampler."""
+    if isinstance(model, FiniteMDP):
+        return FiniteEnvironment(model, jnp, getattr(config, "max_steps", None) or MAX_STEPS)
+    levels = getattr(config, "input_levels", None)
+    if levels is None:
+        return Environment(model, jnp)
+    axes = [np.linspace(lo, hi, levels) for lo, hi in zip(model.input_low, model.input_high,
+                                                           strict=True)]
+    grid = np.stack([a.ravel() for a in np.meshgrid(*axes, indexing="ij")], axis=1)
+    return Environment(model, jnp, grid)
+
+
+def solve(name: str, algorithm: DeepAlgorithm, model: Any, config: Any,
           task: Task) -> Solution:
     from .settings import tuned
 
-    check_actions(name, algorithm, model)
+    check_actions(name, algorithm, model, config)
     config = tuned(config, algorithm.tuned, model.kind)
+    if isinstance(model, FiniteMDP):
+        reference = measures.exact_reference(model, np.random.default_rng(0), None)
+        generators = task.rng.spawn(config.seeds)
+        runs = train_seeds(name, algorithm, model, config, generators, task)
+        return _finite_solution(model, runs, generators, reference)
     evaluation_stream = copy.deepcopy(task.rng)  # the same episodes for every seed
     generators = task.rng.spawn(config.seeds)
     runs = train_seeds(name, algorithm, model, config, generators, task)
@@ -95,6 +140,53 @@ def solve(name: str, algorithm: DeepAlgorithm, model: ContinuousModel, config: A
     solution.extras["references"] = references(model, evaluation_stream,
                                                config.evaluation_episodes)
     return solution
+
+
+def _finite_solution(model: FiniteMDP, runs: list[tuple[Trained, float]],
+                     generators: list[np.random.Generator],
+                     reference: measures.Reference) -> Solution:
+    """On a finite MDP the trained network is scored exactly, as every learner is: its greedy
+    policy (the most probable input, or the largest Q) valued by policy evaluation against
+    V*; a Q-network's outputs are the result's Q."""
+    from ..tabular.measures import control_measures
+
+    optimal = float(model.initial @ reference.values)
+    scored, seeds = [], []
+    for i, (g, (trained, _)) in enumerate(zip(generators, runs, strict=True)):
+        out = trained.policy.output(np.arange(model.n_states, dtype=float)[:, None]).T
+        got = control_measures(model, np.where(model.available, out, -np.inf), reference)
+        scored.append((out, got))
+        seeds.append({**measures.identity(i, g), "policy_value": got["policy_value"],
+                      "optimality_ratio": measures.ratio(got["policy_value"], optimal),
+                      "optimal_fraction": got["optimal_fraction"],
+                      "compile_s": trained.compile_s, "train_s": trained.train_s})
+    (out, best), (first, _) = scored[0], runs[0]
+    q_head = first.policy.head == "q"
+    value = best["policy_value"]
+    extras: dict[str, Any] = {
+        **_shared_extras([t for t, _ in runs], first),
+        "optimal_value": optimal, "policy_value": value,
+        "optimality_ratio": measures.ratio(value, optimal),
+        "optimal_fraction": best["optimal_fraction"],
+        "seeds": {"count": len(runs),
+                  **{k: measures.spread([r[k] for r in seeds])
+                     for k in ("policy_value", "optimality_ratio", "optimal_fraction")},
+                  "runs": seeds},
+    }
+    if q_head:
+        extras["q_error"] = best["q_error"]
+    shown = "never terminates from p(x0)" if value is None else f"{value:.6g}"
+    message = (f"{extras['steps']:,} steps: the network's greedy policy is worth {shown} vs V* "
+               f"{optimal:.6g} at p(x0) (exactly); optimal in {best['optimal_fraction']:.0%} "
+               "of reachable states")
+    from ..evaluation import policy_values
+
+    V = np.nan_to_num(policy_values(model, measures.one_hot(best["policy"], model.n_actions)))
+    gap = np.inf if value is None else optimal - value
+    return Solution(values=np.where(model.terminal, 0.0, V),
+                    q_values=np.where(model.available, out, -np.inf) if q_head else None,
+                    policy=best["policy"], converged=True, iterations=len(first.steps),
+                    error_bound=float(gap), extras=extras, message=message)
 
 
 def references(model: ContinuousModel, stream: np.random.Generator,
@@ -120,7 +212,7 @@ def references(model: ContinuousModel, stream: np.random.Generator,
     return {"local_lqr": runs.summary()}
 
 
-def train_seeds(name: str, algorithm: DeepAlgorithm, model: ContinuousModel, config: Any,
+def train_seeds(name: str, algorithm: DeepAlgorithm, model: Any, config: Any,
                 generators: list[np.random.Generator],
                 task: Task) -> list[tuple[Trained, float]]:
     """Each seed's training, with its wall time. Several seeds run in one process per core
@@ -131,7 +223,7 @@ def train_seeds(name: str, algorithm: DeepAlgorithm, model: ContinuousModel, con
     if workers > 1 and "jax" not in sys.modules and _can_fork():
         return _forked(name, algorithm, model, config, generators, workers)
     jax = runtime.modules(name)
-    env = Environment(model, jax[1])
+    env = environment(model, jax[1], config)
     runs = []
     for i, rng in enumerate(generators):
         started = time.perf_counter()
@@ -150,7 +242,7 @@ def _can_fork() -> bool:
 _JOB: dict[str, Any] = {}  # what forked workers inherit: the job, not pickled
 
 
-def _forked(name: str, algorithm: DeepAlgorithm, model: ContinuousModel, config: Any,
+def _forked(name: str, algorithm: DeepAlgorithm, model: Any, config: Any,
             generators: list[np.random.Generator], workers: int) -> list[tuple[Trained, float]]:
     _JOB.update(name=name, algorithm=algorithm, model=model, config=config)
     try:
@@ -170,7 +262,7 @@ def _one_thread() -> None:
 def _train_one(rng: np.random.Generator) -> tuple[Trained, float]:
     started = time.perf_counter()
     jax = runtime.modules(_JOB["name"])
-    env = Environment(_JOB["model"], jax[1])
+    env = environment(_JOB["model"], jax[1], _JOB["config"])
     trained = _JOB["algorithm"].train(env, _JOB["config"], rng, jax)
     return trained, time.perf_counter() - started
 
@@ -185,25 +277,29 @@ def _solution(name: str, model: ContinuousModel, config: Any,
               "success_fraction": s["success_fraction"], "compile_s": t.compile_s,
               "train_s": t.train_s}
              for i, (g, (t, _), s) in enumerate(zip(generators, runs, summaries, strict=True))]
-    steps = int(first.steps[-1]) if len(first.steps) else 0
-    train_s = float(np.median([t.train_s for t, _ in runs]))
     extras: dict[str, Any] = {
         "evaluation": evaluation,
-        "network": first.policy.to_json(),
-        "learning_curve": learning_curve([t for t, _ in runs]),
-        "losses": {k: _rows(v) for k, v in first.losses.items()},
+        **_shared_extras([t for t, _ in runs], first),
         "seeds": {"count": len(runs),
                   **{k: measures.spread([r[k] for r in seeds])
                      for k in ("evaluation_return", "undiscounted_return", "success_fraction")},
                   "runs": seeds},
-        "steps": steps,
-        "timing": {"compile_s": first.compile_s, "train_s": first.train_s,
-                   "steps_per_second": steps / train_s if train_s > 0 else None},
-        **first.extras,
     }
+    steps = extras["steps"]
     return Solution(values=np.zeros(0), q_values=None, policy=np.zeros(0), converged=True,
                     iterations=len(first.steps), error_bound=float("nan"), extras=extras,
                     message=_message(name, model, steps, len(runs), evaluation))
+
+
+def _shared_extras(runs: list[Trained], first: Trained) -> dict[str, Any]:
+    """The fields of every deep result: the network, the curve, the losses, the timings."""
+    steps = int(first.steps[-1]) if len(first.steps) else 0
+    train_s = float(np.median([t.train_s for t in runs]))
+    return {"network": first.policy.to_json(), "learning_curve": learning_curve(runs),
+            "losses": {k: _rows(v) for k, v in first.losses.items()}, "steps": steps,
+            "timing": {"compile_s": first.compile_s, "train_s": first.train_s,
+                       "steps_per_second": steps / train_s if train_s > 0 else None},
+            **first.extras}
 
 
 def _message(name: str, model: ContinuousModel, steps: int, seeds: int,
@@ -272,8 +368,12 @@ def deep_learner(name: str, config: type, algorithm: DeepAlgorithm, summary: str
         return solve(name, algorithm, model, settings, task)
 
     def check(model: Any, settings: Any, directory: Any = None) -> None:
-        check_actions(name, algorithm, model)
+        check_actions(name, algorithm, model, settings)
+        if isinstance(model, ContinuousModel) and "max_steps" in settings.model_fields_set:
+            raise SpecError(Issue(("solver", "max_steps"), (
+                "a system's time limit is its own: problem.max_steps"), key=True))
 
-    return SolverEntry(name=name, config=config, solve=run,
-                       families=frozenset({"continuous"}), horizons=INFINITE, summary=summary,
-                       learner="deep", check=check)
+    families = {"continuous"} | ({"finite"} if "discrete" in algorithm.actions else set())
+    return SolverEntry(name=name, config=config, solve=run, families=frozenset(families),
+                       horizons=INFINITE, summary=summary, learner="deep", episodic=True,
+                       check=check)

@@ -19,7 +19,8 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ...continuous import ContinuousModel, Ops
-from ...networks import feature_count, features
+from ...models import FiniteMDP
+from ...networks import Layers, NetworkPolicy, feature_count, features
 
 Array = Any
 
@@ -64,6 +65,12 @@ class Environment:
 
     model: ContinuousModel
     jnp: Any
+    actions: np.ndarray | None = None  # (k, m) the inputs of a discretized box; else the model's
+
+    @property
+    def choices(self) -> np.ndarray | None:
+        """The inputs the learner picks among by index, or None for the box itself."""
+        return self.model.actions if self.actions is None else self.actions
 
     @property
     def ops(self) -> Ops:
@@ -76,7 +83,7 @@ class Environment:
     @property
     def n_actions(self) -> int:
         """Discrete actions offered (0 for an input box)."""
-        return 0 if self.model.actions is None else len(self.model.actions)
+        return 0 if self.choices is None else len(self.choices)
 
     @property
     def n_inputs(self) -> int:
@@ -93,18 +100,25 @@ class Environment:
                  self.model.noise.draw(rng, steps * envs, n).reshape(steps, envs, n))
         return Draws(starts.astype(np.float32), noise.astype(np.float32))
 
+    def policy(self, head: str, layers: Layers, activation: str) -> NetworkPolicy:
+        """The trained network (numpy weights) as the system's controller."""
+        m = self.model
+        return NetworkPolicy(head, layers, activation, m.periodic, m.input_low, m.input_high,
+                             self.choices)
+
+    def starts(self, rng: np.random.Generator, count: int) -> np.ndarray:
+        """``count`` states drawn from p(x0), (count, n)."""
+        return self.model.reset(rng, count)
+
     def reset(self, starts: np.ndarray) -> EnvState:
-        jnp = self.jnp
-        zeros = jnp.zeros(len(starts), jnp.float32)
-        return EnvState(jnp.asarray(starts, jnp.float32), jnp.zeros(len(starts), jnp.int32),
-                        zeros, zeros)
+        return _reset(self.jnp, starts)
 
     def inputs(self, action: Array) -> Array:
         """The system's input u (b, m) for the learner's action: an index into the discrete
         actions, or a point clipped into the input box (Gymnasium's continuous envs clip)."""
         jnp, model = self.jnp, self.model
-        if model.actions is not None:
-            return jnp.asarray(model.actions, jnp.float32)[action]
+        if self.choices is not None:
+            return jnp.asarray(self.choices, jnp.float32)[action]
         return jnp.clip(action, jnp.asarray(model.input_low, jnp.float32),
                         jnp.asarray(model.input_high, jnp.float32))
 
@@ -116,14 +130,111 @@ class Environment:
         x_next, reward, terminated = model.step(self.ops, state.x, self.inputs(action), w)
         reward = jnp.asarray(reward, jnp.float32) * jnp.ones(len(state.t), jnp.float32)
         terminated = jnp.asarray(terminated, bool) & jnp.ones(len(state.t), bool)
-        t = state.t + 1
-        done = terminated | (t >= model.max_steps)
-        discounted = state.discounted + reward * jnp.float32(model.discount) ** state.t
-        undiscounted = state.undiscounted + reward
-        zero = jnp.zeros_like(reward)
-        transition = Transition(
-            self.observe(state.x), action, reward, self.observe(x_next), terminated, done,
-            jnp.where(done, discounted, zero), jnp.where(done, undiscounted, zero))
-        after = EnvState(jnp.where(done[:, None], start, x_next), jnp.where(done, 0, t),
-                         jnp.where(done, zero, discounted), jnp.where(done, zero, undiscounted))
-        return after, transition
+        return _advance(self, state, action, start, x_next, reward, terminated,
+                        model.max_steps, model.discount)
+
+
+def _reset(jnp: Any, starts: np.ndarray) -> EnvState:
+    zeros = jnp.zeros(len(starts), jnp.float32)
+    return EnvState(jnp.asarray(starts, jnp.float32), jnp.zeros(len(starts), jnp.int32),
+                    zeros, zeros)
+
+
+def _advance(env: Any, state: EnvState, action: Array, start: Array, x_next: Array,
+             reward: Array, terminated: Array, max_steps: int,
+             discount: float) -> tuple[EnvState, Transition]:
+    """The step's bookkeeping, for either kind of environment: the time limit, the returns,
+    the transition, and each ended episode restarted from ``start``."""
+    jnp = env.jnp
+    t = state.t + 1
+    done = terminated | (t >= max_steps)
+    discounted = state.discounted + reward * jnp.float32(discount) ** state.t
+    undiscounted = state.undiscounted + reward
+    zero = jnp.zeros_like(reward)
+    transition = Transition(
+        env.observe(state.x), action, reward, env.observe(x_next), terminated, done,
+        jnp.where(done, discounted, zero), jnp.where(done, undiscounted, zero))
+    after = EnvState(jnp.where(done[:, None], start, x_next), jnp.where(done, 0, t),
+                     jnp.where(done, zero, discounted), jnp.where(done, zero, undiscounted))
+    return after, transition
+
+
+@dataclass(frozen=True, eq=False)
+class FiniteEnvironment:
+    """A finite MDP as the deep learners' environment: the state index x (b, 1) seen as a
+    one-hot vector, an action an index; the next state sampled by inverse CDF from its row of
+    P (the CSR rows padded to the longest: the first successor whose cumulative probability
+    exceeds a uniform draw), the expected reward r(x, u); an episode ends in a terminal state
+    or at ``max_steps``. Every input must be available in every live state."""
+
+    model: FiniteMDP
+    jnp: Any
+    max_steps: int
+
+    @property
+    def n_features(self) -> int:
+        return self.model.n_states
+
+    @property
+    def n_actions(self) -> int:
+        return self.model.n_actions
+
+    @property
+    def n_inputs(self) -> int:
+        return 1
+
+    def observe(self, x: Array) -> Array:
+        jnp = self.jnp
+        index = x[:, 0].astype(jnp.int32)
+        return (index[:, None] == jnp.arange(self.model.n_states)).astype(jnp.float32)
+
+    def policy(self, head: str, layers: Layers, activation: str) -> NetworkPolicy:
+        """The trained network on one-hot states; its "inputs" are the action indices."""
+        k = self.model.n_actions
+        return NetworkPolicy(head, layers, activation, (), np.zeros(1), np.full(1, k - 1.0),
+                             np.arange(k, dtype=float)[:, None], self.model.n_states)
+
+    def starts(self, rng: np.random.Generator, count: int) -> np.ndarray:
+        p = self.model.initial / self.model.initial.sum()
+        return rng.choice(self.model.n_states, size=count, p=p).astype(float)[:, None]
+
+    def draws(self, rng: np.random.Generator, steps: int, envs: int) -> Draws:
+        starts = self.starts(rng, steps * envs).reshape(steps, envs, 1)
+        return Draws(starts.astype(np.float32),
+                     rng.random((steps, envs, 1)).astype(np.float32))
+
+    def reset(self, starts: np.ndarray) -> EnvState:
+        return _reset(self.jnp, starts)
+
+    def tables(self) -> tuple[np.ndarray, np.ndarray]:
+        """Per row of P (u·|X| + x): the successors, and their cumulative probabilities, padded
+        to the longest row with the row's last successor and 1."""
+        P = self.model.P
+        lengths = np.diff(P.indptr)
+        width = max(1, int(lengths.max(initial=1)))
+        successors = np.zeros((P.shape[0], width), np.int32)
+        cdf = np.ones((P.shape[0], width), np.float32)
+        for row in np.flatnonzero(lengths):
+            lo, hi = P.indptr[row], P.indptr[row + 1]
+            successors[row] = P.indices[hi - 1]
+            successors[row, :hi - lo] = P.indices[lo:hi]
+            cdf[row, :hi - lo] = np.cumsum(P.data[lo:hi])
+        cdf[np.arange(len(cdf)), np.maximum(lengths - 1, 0)] = 1.0  # rounding: a row sums to 1
+        return successors, cdf
+
+    def step(self, state: EnvState, action: Array, start: Array,
+             noise: Array) -> tuple[EnvState, Transition]:
+        jnp, model = self.jnp, self.model
+        successors, cdf = (jnp.asarray(a) for a in self.tables())
+        x = state.x[:, 0].astype(jnp.int32)
+        row = action * model.n_states + x
+        k = jnp.minimum((cdf[row] <= noise[:, :1]).sum(axis=1), cdf.shape[1] - 1)
+        terminal = jnp.asarray(model.terminal)
+        stuck = terminal[x]  # a start in a terminal state: the episode is over at once
+        x_next = jnp.where(stuck, x, jnp.take_along_axis(successors[row], k[:, None], 1)[:, 0])
+        reward = jnp.where(stuck, 0.0, jnp.asarray(model.R, jnp.float32)[action, x])
+        return _advance(self, state, action, start, x_next.astype(jnp.float32)[:, None],
+                        reward, terminal[x_next] | stuck, self.max_steps, model.discount)
+
+
+AnyEnvironment = Environment | FiniteEnvironment

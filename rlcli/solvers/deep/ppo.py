@@ -38,7 +38,7 @@ import numpy as np
 from pydantic import Field
 
 from ... import schedules
-from ...networks import NetworkPolicy, mlp
+from ...networks import mlp
 from ...spec import Real, Strict
 from . import compiled
 from .driver import DeepAlgorithm, Trained
@@ -122,7 +122,7 @@ def gae(jnp: Any, lax: Any, rewards: Any, values: Any, next_values: Any, termina
     return advantages
 
 
-def train(env: Environment, config: Any, rng: np.random.Generator, modules: Any) -> Trained:
+def train(env: Any, config: Any, rng: np.random.Generator, modules: Any) -> Trained:
     jax, jnp, optax = modules
     lax = jax.lax
     E, T = config.envs, config.rollout_steps
@@ -136,7 +136,7 @@ def train(env: Environment, config: Any, rng: np.random.Generator, modules: Any)
         "log_std": jnp.full(env.n_inputs, config.log_std_init, jnp.float32),
     }
     key = jax.random.PRNGKey(int(rng.integers(0, 2**31 - 1)))
-    first = env.reset(env.model.reset(rng, E))
+    first = env.reset(env.starts(rng, E))
     draws = tuple(jnp.asarray(d.reshape(updates, T, E, -1))
                   for d in env.draws(rng, updates * T, E))
     rates = jnp.asarray(learning_rates(config, updates))
@@ -235,9 +235,8 @@ def train(env: Environment, config: Any, rng: np.random.Generator, modules: Any)
 
     (trained, log), compile_s, train_s = compiled.timed(jax, run, params, key, *draws)
     returns, undiscounted = compiled.curve_of(log)
-    low, high = env.model.input_low, env.model.input_high
-    policy = NetworkPolicy("logits" if discrete else "mean", compiled.to_numpy(trained["actor"]),
-                           activation, env.model.periodic, low, high, env.model.actions)
+    policy = env.policy("logits" if discrete else "mean", compiled.to_numpy(trained["actor"]),
+                        activation)
     losses = {k: np.asarray(log[k], float) for k in
               ("policy_loss", "value_loss", "entropy", "approx_kl", "clip_fraction")}
     extras = {} if discrete else {"std": np.exp(np.asarray(trained["log_std"], float)).tolist()}

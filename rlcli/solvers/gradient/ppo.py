@@ -115,24 +115,35 @@ def improve(ctx: Context, agent: Agent, batch: Batch) -> Improvement:
                             "entropy": entropy})
 
 
-# Keys of the tabular and linear policies' learner that a network policy has no use for.
+# Keys of the softmax and linear policies' learner that a network policy has no use for.
 POLICY_GRADIENT_KEYS = ("actor", "critic_rate", "batch", "episodes", "optimizer", "max_steps",
                         "time_limit")
+
+
+def uses_network(model: Any, config: Config) -> bool:
+    """A network policy on a continuous system, or on a finite MDP when ``network`` is given
+    (its states one-hot); else the softmax (finite) or linear-Gaussian (lqr) policy."""
+    return model.family == "continuous" or (model.family == "finite"
+                                            and "network" in config.model_fields_set)
 
 
 def _check(model: Any, config: Config, directory: Any) -> None:
     """The keys fit the policy the model calls for, then that policy's own checks."""
     given = config.model_fields_set
-    if model.family != "continuous" and model.family != "simulator":
+    if not uses_network(model, config):
         for key in (k for k in NETWORK_KEYS if k in given):
+            hint = (" (add network: to train a network on one-hot states)"
+                    if model.family == "finite" else "")
             raise SpecError(Issue(("solver", key), (
-                f"{key} sets up a network policy, which ppo trains on a continuous system; "
-                f"on this '{model.family}' problem it learns a "
-                f"{'softmax' if model.family == 'finite' else 'linear-Gaussian'} policy"),
+                f"{key} sets up a network policy, which ppo trains on a continuous system or, "
+                f"given `network`, a finite MDP; here it learns a "
+                f"{'softmax' if model.family == 'finite' else 'linear-Gaussian'} policy{hint}"),
                 key=True))
         _POLICY_GRADIENT.check(model, config, directory)  # type: ignore[misc]
         return
-    for key in (k for k in POLICY_GRADIENT_KEYS if k in given):
+    finite = model.family == "finite"
+    for key in (k for k in POLICY_GRADIENT_KEYS if k in given
+                and not (finite and k == "max_steps")):
         why = ("the system's own time limit is problem.max_steps" if key == "max_steps" else
                "the budget of a network policy is `steps`" if key == "episodes" else
                "the network's optimizer is Adam" if key == "optimizer" else
@@ -141,17 +152,17 @@ def _check(model: Any, config: Config, directory: Any) -> None:
                else "a network policy's critic is a network, fit in the same loss"
                if key == "critic_rate" else "a network policy is set up by `network`")
         raise SpecError(Issue(("solver", key), (
-            f"{key} applies to ppo's softmax and linear policies (finite MDPs, lqr); on a "
-            f"continuous system {why}"), key=True))
+            f"{key} applies to ppo's softmax and linear policies; for a network policy "
+            f"{why}"), key=True))
     if config.learning_rate.kind == "visits":
         raise SpecError(Issue(("solver", "learning_rate"), (
             "a network's step size follows the updates: a number, or a constant, linear or "
             "exponential schedule")))
-    deep.check_actions("ppo", NETWORK_PPO, model)
+    deep.check_actions("ppo", NETWORK_PPO, model, config)
 
 
 def _solve(model: Any, config: Config, task: Task) -> Solution:
-    if model.family == "continuous":
+    if uses_network(model, config):
         return deep.solve("ppo", NETWORK_PPO, model, config, task)
     return _POLICY_GRADIENT.solve(model, config, task)
 
