@@ -32,6 +32,7 @@ SOLVERS: LazyRegistry[SolverEntry] = LazyRegistry(
         "off_policy_pg": ("gradient.off_policy_pg", "ENTRY"),
         "ppo": ("gradient.ppo", "ENTRY"),
         "dpg": ("gradient.dpg", "ENTRY"),
+        "dqn": ("deep.dqn", "ENTRY"),
     },
 )
 

@@ -1,0 +1,302 @@
+"""Deep Q-network — the reference chapter's §3.4.3, objective (3.126) (Mnih et al. 2015,
+"Human-level control through deep reinforcement learning"), with the double-DQN target
+(van Hasselt, Guez and Silver 2016, "Deep reinforcement learning with double Q-learning") and
+Stable-Baselines3's schedule of collection, updates and target copies (Raffin et al. 2021; the
+tuned settings from RL Baselines3 Zoo, ``hyperparams/dqn.yml``).
+
+Q_φ(x, ·) is an MLP with one output per discrete action; Q_φ⁻ its target copy. With ``envs``
+parallel environments and t the transitions collected so far (of the budget T = ``steps``)::
+
+    φ⁻ ← φ;  D ← ∅ (a ring of ``buffer_size`` transitions)
+    repeat until T transitions are collected:
+        for ``train_frequency`` steps of every environment:
+            ε = ε_0 + min(t / (f·T), 1)·(ε_1 − ε_0)       (linear: f = exploration_fraction,
+                                                           ε_0, ε_1 = exploration_initial/final_eps)
+            u = uniform random action       with probability ε (always while t < learning_starts)
+                argmax_u Q_φ(x, u)          otherwise
+            step; store (x, u, r, x', terminated) in D  (a time-limit truncation bootstraps)
+            every target_update_interval transitions: φ⁻ ← τφ + (1 − τ)φ⁻   (τ = 1: a copy)
+        if t > learning_starts, ``gradient_steps`` times:
+            draw a minibatch B ~ U(D) of ``batch_size`` transitions
+            y = r + γ(1 − terminated)·Q_φ⁻(x', u*),
+                u* = argmax_u Q_φ(x', u)   (``double``: van Hasselt et al. 2016)
+                u* = argmax_u Q_φ⁻(x', u)  (plain DQN, the max of (3.126))
+            φ ← Adam step on mean_B ℓ(y − Q_φ(x, u))   (y held fixed)
+                ℓ = Huber with δ = 1 (``huber``, SB3's smooth L1), or d² (``squared``, (3.126))
+
+The greedy policy argmax_u Q_φ(x, u) is the result (head ``q``). As in SB3, target copies are
+counted in environment steps (with b environments, every ⌊interval / b⌋ steps of the batch),
+so a Zoo setting with a short interval and long ``train_frequency`` copies the target once
+before each burst of updates. The run collects whole rounds of ``train_frequency`` × ``envs``
+transitions (SB3 does the same), so it may take up to one round more than ``steps``.
+The network starts from PyTorch's default initialization, as SB3's does (``initial_network``;
+not the orthogonal one of ``rlcli.networks``). The difference from SB3: ``double`` is on by
+default (SB3's DQN takes the plain max).
+
+The whole run — acting, the environment's step, the replay ring, the updates — is one
+``jax.jit``-compiled function (``lax.scan`` over rounds), its randomness drawn from the run's
+seeded numpy Generator (initial weights, the environment's starts and noise, one JAX key).
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import Field
+
+from ...networks import NetworkPolicy, mlp
+from ...spec import Real
+from . import compiled, replay
+from .driver import DeepAlgorithm, Trained, deep_learner
+from .environment import Environment
+from .settings import DeepConfig, Network, Positive
+
+LOG_POINTS = 100  # learning-curve points per run (rounds grouped into at most this many)
+Probability = Annotated[Real, Field(ge=0.0, le=1.0)]
+
+
+class Config(DeepConfig):
+    """DQN (§3.4.3, (3.126)) with experience replay, a target network and ε-greedy exploration."""
+
+    algorithm: Literal["dqn"]
+    network: Network = Field(Network(hidden=[64, 64], activation="relu"),
+                             description="The Q-network's hidden layers (SB3's default).")
+    learning_rate: Positive = Field(1e-4, description="Adam's step size.")
+    max_grad_norm: Positive | None = Field(
+        10.0, description="Clip each update's gradient to this global norm (SB3's 10).")
+    buffer_size: Annotated[int, Field(ge=1, le=10**7, strict=True)] = Field(
+        1_000_000, description="Transitions the replay ring holds (the oldest overwritten).")
+    batch_size: Annotated[int, Field(ge=1, le=65536, strict=True)] = Field(
+        32, description="Transitions per update, drawn uniformly from the ring.")
+    learning_starts: Annotated[int, Field(ge=0, le=10**8, strict=True)] = Field(
+        100, description="Transitions collected (acting uniformly at random) before the "
+                         "first update.")
+    train_frequency: Annotated[int, Field(ge=1, le=10**6, strict=True)] = Field(
+        4, description="Steps of every environment between rounds of updates (SB3's "
+                       "train_freq).")
+    gradient_steps: Annotated[int, Field(ge=1, le=10**5, strict=True)] = Field(
+        1, description="Updates in each round.")
+    target_update_interval: Annotated[int, Field(ge=1, le=10**8, strict=True)] = Field(
+        10_000, description="Transitions between target updates φ⁻ ← τφ + (1 − τ)φ⁻.")
+    tau: Annotated[Real, Field(gt=0.0, le=1.0)] = Field(
+        1.0, description="Polyak weight of a target update (1: copy the network).")
+    exploration_fraction: Probability = Field(
+        0.1, description="Share of the budget over which ε falls linearly to its final value.")
+    exploration_initial_eps: Probability = Field(1.0, description="ε at the start.")
+    exploration_final_eps: Probability = Field(0.05, description="ε after the fall.")
+    double: bool = Field(True, description="The double-DQN target (van Hasselt et al. 2016): "
+                                           "the online network picks u*, the target values it.")
+    loss: Literal["huber", "squared"] = Field(
+        "huber", description="ℓ of the TD error: Huber with δ = 1 (SB3) or its square (3.126).")
+    envs: Annotated[int, Field(ge=1, le=1024, strict=True)] = Field(
+        1, description="Parallel environments.")
+
+
+# RL Baselines3 Zoo, hyperparams/dqn.yml (commit 22e3ff2 of DLR-RM/rl-baselines3-zoo):
+# the CartPole-v1 ("Almost Tuned") and Acrobot-v1 ("Tuned") entries; policy_kwargs
+# net_arch=[256, 256] with SB3's QNetwork activation (ReLU). Acrobot's gradient_steps: -1
+# (as many updates as transitions in a round) is train_freq × n_envs = 4. The Zoo's
+# MountainCar-v0 entry is the discrete car (force 0.001, −1 per step), not rlcli's
+# mountain_car (MountainCarContinuous-v0's reward), so it is not used.
+_ZOO_NETWORK = {"hidden": [256, 256], "activation": "relu"}
+TUNED: dict[str, dict[str, Any]] = {
+    "cartpole": {"steps": 50_000, "learning_rate": 2.3e-3, "batch_size": 64,
+                 "buffer_size": 100_000, "learning_starts": 1000, "discount": 0.99,
+                 "target_update_interval": 10, "train_frequency": 256, "gradient_steps": 128,
+                 "exploration_fraction": 0.16, "exploration_final_eps": 0.04,
+                 "network": _ZOO_NETWORK},
+    "acrobot": {"steps": 100_000, "learning_rate": 6.3e-4, "batch_size": 128,
+                "buffer_size": 50_000, "learning_starts": 0, "discount": 0.99,
+                "target_update_interval": 250, "train_frequency": 4, "gradient_steps": 4,
+                "exploration_fraction": 0.12, "exploration_final_eps": 0.1,
+                "network": _ZOO_NETWORK},
+}
+
+
+def epsilon(xp: Any, t: Any, budget: int, fraction: float, initial: float,
+            final: float) -> Any:
+    """ε after t transitions of ``budget``: linear from ``initial`` to ``final`` over the first
+    ``fraction`` of the budget, then ``final`` (SB3's get_linear_fn)."""
+    if fraction <= 0.0:
+        return xp.asarray(final) + 0.0 * t
+    progress = xp.minimum(t / (fraction * budget), 1.0)
+    return initial + progress * (final - initial)
+
+
+def td_target(xp: Any, online_next: Any, target_next: Any, reward: Any, terminated: Any,
+              gamma: float, double: bool) -> Any:
+    """y = r + γ(1 − terminated)·Q⁻(x', u*) from the online and target networks' values of x'
+    (B, k): u* = argmax Q(x', ·) (double) or argmax Q⁻(x', ·) (plain: the max)."""
+    if double:
+        pick = xp.argmax(online_next, axis=1)
+        value = xp.take_along_axis(target_next, pick[:, None], axis=1)[:, 0]
+    else:
+        value = target_next.max(axis=1)
+    return reward + gamma * xp.where(terminated, 0.0, value)
+
+
+def regression_loss(xp: Any, q: Any, y: Any, kind: str) -> Any:
+    """mean ℓ(y − Q(x, u)): Huber with δ = 1 (0.5d² for |d| ≤ 1, |d| − 0.5 beyond) or d²."""
+    d = y - q
+    if kind == "squared":
+        return (d * d).mean()
+    a = xp.abs(d)
+    return xp.where(a <= 1.0, 0.5 * d * d, a - 0.5).mean()
+
+
+def q_taken(xp: Any, values: Any, action: Any) -> Any:
+    """Q(x, u) of the actions taken, from the values (B, k) and indices (B,)."""
+    return xp.take_along_axis(values, action[:, None], axis=1)[:, 0]
+
+
+def dqn_loss(xp: Any, layers: Any, target: Any, batch: replay.Replay, gamma: float,
+             double: bool, kind: str, activation: str) -> Any:
+    """The minibatch loss of (3.126) (or its Huber and double-target variants) at ``layers``.
+    Its gradient in ``train`` treats y as fixed (computed apart, outside the derivative)."""
+    y = td_target(xp, mlp(xp, layers, batch.next_obs, activation),
+                  mlp(xp, target, batch.next_obs, activation), batch.reward,
+                  batch.terminated, gamma, double)
+    return regression_loss(xp, q_taken(xp, mlp(xp, layers, batch.obs, activation),
+                                       batch.action), y, kind)
+
+
+def polyak(jax: Any, online: Any, target: Any, tau: float) -> Any:
+    """φ⁻ ← τφ + (1 − τ)φ⁻ (τ = 1: a copy)."""
+    if tau >= 1.0:
+        return online
+    return jax.tree.map(lambda o, t: tau * o + (1.0 - tau) * t, online, target)
+
+
+def initial_network(rng: np.random.Generator, jnp: Any, sizes: list[int]) -> Any:
+    """PyTorch's default initialization of a linear layer, which SB3's Q-network keeps:
+    weights and biases uniform on ±1/√fan_in (kaiming_uniform with a = √5). Measured on
+    cart-pole with the Zoo's settings (5·10⁴ steps, seeds 0 and 1 of specs/cartpole_dqn.yaml):
+    the orthogonal √2 initialization of ``rlcli.networks`` gave evaluation returns 21 and 88
+    (169 with the plain target), this one 500 and 127 — a smaller start learns more steadily."""
+    layers = []
+    for fan_in, fan_out in zip(sizes[:-1], sizes[1:], strict=True):
+        bound = 1.0 / np.sqrt(fan_in)
+        layers.append((jnp.asarray(rng.uniform(-bound, bound, (fan_in, fan_out)), jnp.float32),
+                       jnp.asarray(rng.uniform(-bound, bound, fan_out), jnp.float32)))
+    return layers
+
+
+def train(env: Environment, config: Config, rng: np.random.Generator,
+          jax_modules: Any) -> Trained:
+    jax, jnp, optax = jax_modules
+    lax = jax.lax
+    model = env.model
+    envs, every = config.envs, config.train_frequency
+    per_round = every * envs
+    rounds = max(1, -(-config.steps // per_round))
+    total = rounds * per_round
+    capacity = min(config.buffer_size, total)
+    gamma = float(config.discount or model.discount)
+    k = env.n_actions
+    activation = config.network.activation
+    target_every = max(config.target_update_interval // envs, 1)  # in steps of the batch
+    learning_starts, budget = config.learning_starts, config.steps
+
+    params = initial_network(rng, jnp, [env.n_features, *config.network.hidden, k])
+    x0 = model.reset(rng, envs).astype(np.float32)
+    draws = env.draws(rng, rounds * every, envs)
+    n = model.n_states
+    starts = jnp.asarray(draws.starts.reshape(rounds, every, envs, n))
+    noise = jnp.asarray(draws.noise.reshape(rounds, every, envs, n))
+    key = jax.random.PRNGKey(int(rng.integers(0, 2**31 - 1)))
+    opt = compiled.optimizer(optax, config.learning_rate, config.max_grad_norm)
+
+    def q(layers: Any, obs: Any) -> Any:
+        return mlp(jnp, layers, obs, activation)
+
+    def act(carry: Any, xs: Any) -> Any:
+        layers, target, buffer, state, calls, key = carry
+        start, w = xs
+        key, k_random, k_explore = jax.random.split(key, 3)
+        t = calls * envs  # transitions so far
+        eps = epsilon(jnp, t.astype(jnp.float32), budget, config.exploration_fraction,
+                      config.exploration_initial_eps, config.exploration_final_eps)
+        eps = jnp.where(t < learning_starts, 1.0, eps)
+        greedy = jnp.argmax(q(layers, env.observe(state.x)), axis=1).astype(jnp.int32)
+        random = jax.random.randint(k_random, (envs,), 0, k, jnp.int32)
+        action = jnp.where(jax.random.uniform(k_explore, (envs,)) < eps, random, greedy)
+        state, transition = env.step(state, action, start, w)
+        buffer = replay.add(jnp, buffer, transition)
+        calls = calls + 1
+        target = lax.cond(calls % target_every == 0,
+                          lambda: polyak(jax, layers, target, config.tau), lambda: target)
+        return (layers, target, buffer, state, calls, key), compiled.episode_log(jnp, transition)
+
+    def update(carry: Any, key: Any) -> Any:
+        layers, opt_state, target, buffer = carry
+        batch = replay.sample(jax, buffer, key, config.batch_size)
+        y = td_target(jnp, q(layers, batch.next_obs), q(target, batch.next_obs), batch.reward,
+                      batch.terminated, gamma, config.double)
+
+        def objective(p: Any) -> Any:
+            return regression_loss(jnp, q_taken(jnp, q(p, batch.obs), batch.action), y,
+                                   config.loss)
+
+        loss, grads = jax.value_and_grad(objective)(layers)
+        updates, opt_state = opt.update(grads, opt_state, layers)
+        return (optax.apply_updates(layers, updates), opt_state, target, buffer), loss
+
+    def round_(carry: Any, xs: Any) -> Any:
+        layers, opt_state, target, buffer, state, calls, key = carry
+        (layers, target, buffer, state, calls, key), log = lax.scan(
+            act, (layers, target, buffer, state, calls, key), xs)
+        key, k_updates = jax.random.split(key)
+
+        def learn() -> Any:
+            (p, s, _, _), losses = lax.scan(
+                update, (layers, opt_state, target, buffer),
+                jax.random.split(k_updates, config.gradient_steps))
+            return p, s, losses.mean()
+
+        def wait() -> Any:
+            return layers, opt_state, jnp.float32(jnp.nan)
+
+        layers, opt_state, loss = lax.cond(calls * envs > learning_starts, learn, wait)
+        sums = {name: v.sum() for name, v in log.items()}
+        return (layers, opt_state, target, buffer, state, calls, key), {**sums, "loss": loss}
+
+    def run(layers: Any, key: Any, x0: Any, starts: Any, noise: Any) -> Any:
+        buffer = replay.empty(jnp, capacity, env.n_features, (), jnp.int32)
+        carry = (layers, opt.init(layers), layers, buffer, env.reset(x0), jnp.int32(0), key)
+        carry, log = lax.scan(round_, carry, (starts, noise))
+        return carry[0], log
+
+    (layers, log), compile_s, train_s = compiled.timed(jax, run, params, key, jnp.asarray(x0),
+                                                        starts, noise)
+    log = {name: np.asarray(v, float) for name, v in log.items()}
+    steps, grouped, losses = _grouped(log, rounds, per_round)
+    returns, undiscounted = compiled.curve_of(grouped)
+    policy = NetworkPolicy("q", compiled.to_numpy(layers), activation, tuple(model.periodic),
+                           np.asarray(model.input_low, float),
+                           np.asarray(model.input_high, float), model.actions)
+    updates = int(np.isfinite(log["loss"]).sum()) * config.gradient_steps
+    return Trained(policy, steps, returns, undiscounted, {"q_loss": losses}, compile_s, train_s,
+                   {"updates": updates})
+
+
+def _grouped(log: dict[str, np.ndarray], rounds: int,
+             per_round: int) -> tuple[np.ndarray, dict[str, np.ndarray], np.ndarray]:
+    """The per-round sums and losses merged into at most LOG_POINTS points: the transitions
+    at each point's end, the sums over its rounds, the mean loss of its rounds that learned."""
+    size = -(-rounds // LOG_POINTS)
+    ends = np.minimum(np.arange(size, rounds + size, size), rounds)
+    begins = ends - np.diff(ends, prepend=0)
+    sums = {name: np.array([log[name][b:e].sum() for b, e in zip(begins, ends, strict=True)])
+            for name in ("episodes", "returns", "undiscounted")}
+    losses = []
+    for b, e in zip(begins, ends, strict=True):
+        known = log["loss"][b:e][np.isfinite(log["loss"][b:e])]
+        losses.append(known.mean() if len(known) else np.nan)
+    return ends * per_round, sums, np.array(losses)
+
+
+ENTRY = deep_learner(
+    "dqn", Config, DeepAlgorithm(train, frozenset({"discrete"}), TUNED),
+    "Deep Q-network (§3.4.3, (3.126)): experience replay, a target network, ε-greedy, the "
+    "double-DQN target; discrete actions; JAX, compiled end to end.")
