@@ -11,8 +11,8 @@ import pytest
 
 pytest.importorskip("jax")
 
-from rlcli.solvers.deep import replay, runtime  # noqa: E402
-from rlcli.solvers.deep.environment import Transition  # noqa: E402
+from rlcli.solvers.deep import replay, runtime
+from rlcli.solvers.deep.environment import Transition
 
 jax, jnp, _ = runtime.modules("test")
 

@@ -40,6 +40,7 @@ seeded numpy Generator (initial weights, the environment's starts and noise, one
 
 from __future__ import annotations
 
+import itertools
 from typing import Annotated, Any, Literal
 
 import numpy as np
@@ -175,7 +176,7 @@ def initial_network(rng: np.random.Generator, jnp: Any, sizes: list[int]) -> Any
     the orthogonal √2 initialization of ``rlcli.networks`` gave evaluation returns 21 and 88
     (169 with the plain target), this one 500 and 127 — a smaller start learns more steadily."""
     layers = []
-    for fan_in, fan_out in zip(sizes[:-1], sizes[1:], strict=True):
+    for fan_in, fan_out in itertools.pairwise(sizes):
         bound = 1.0 / np.sqrt(fan_in)
         layers.append((jnp.asarray(rng.uniform(-bound, bound, (fan_in, fan_out)), jnp.float32),
                        jnp.asarray(rng.uniform(-bound, bound, fan_out), jnp.float32)))
