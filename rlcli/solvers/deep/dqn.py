@@ -46,11 +46,11 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import Field
 
-from ...networks import NetworkPolicy, mlp
+from ...networks import mlp
 from ...spec import Real
 from . import compiled, replay
 from .driver import DeepAlgorithm, Trained, deep_learner
-from .environment import Environment
+from .environment import AnyEnvironment
 from .settings import DeepConfig, Network, Positive
 
 LOG_POINTS = 100  # learning-curve points per run (rounds grouped into at most this many)
@@ -90,6 +90,13 @@ class Config(DeepConfig):
                                            "the online network picks u*, the target values it.")
     loss: Literal["huber", "squared"] = Field(
         "huber", description="ℓ of the TD error: Huber with δ = 1 (SB3) or its square (3.126).")
+    input_levels: Annotated[int, Field(ge=2, le=101, strict=True)] | None = Field(
+        None, description="On a system with an input box: act on this many evenly spaced "
+                          "values of each input, box edges included (the discretized input; "
+                          "K^m actions for m inputs).")
+    max_steps: Annotated[int, Field(ge=1, le=10**6, strict=True)] | None = Field(
+        None, description="On a finite MDP: the time limit of an episode (default 1000); a "
+                          "system has its own (problem.max_steps).")
     envs: Annotated[int, Field(ge=1, le=1024, strict=True)] = Field(
         1, description="Parallel environments.")
 
@@ -183,7 +190,7 @@ def initial_network(rng: np.random.Generator, jnp: Any, sizes: list[int]) -> Any
     return layers
 
 
-def train(env: Environment, config: Config, rng: np.random.Generator,
+def train(env: AnyEnvironment, config: Config, rng: np.random.Generator,
           jax_modules: Any) -> Trained:
     jax, jnp, optax = jax_modules
     lax = jax.lax
@@ -200,11 +207,10 @@ def train(env: Environment, config: Config, rng: np.random.Generator,
     learning_starts, budget = config.learning_starts, config.steps
 
     params = initial_network(rng, jnp, [env.n_features, *config.network.hidden, k])
-    x0 = model.reset(rng, envs).astype(np.float32)
+    x0 = env.starts(rng, envs).astype(np.float32)
     draws = env.draws(rng, rounds * every, envs)
-    n = model.n_states
-    starts = jnp.asarray(draws.starts.reshape(rounds, every, envs, n))
-    noise = jnp.asarray(draws.noise.reshape(rounds, every, envs, n))
+    starts = jnp.asarray(draws.starts.reshape(rounds, every, envs, -1))
+    noise = jnp.asarray(draws.noise.reshape(rounds, every, envs, -1))
     key = jax.random.PRNGKey(int(rng.integers(0, 2**31 - 1)))
     opt = compiled.optimizer(optax, config.learning_rate, config.max_grad_norm)
 
@@ -273,9 +279,7 @@ def train(env: Environment, config: Config, rng: np.random.Generator,
     log = {name: np.asarray(v, float) for name, v in log.items()}
     steps, grouped, losses = _grouped(log, rounds, per_round)
     returns, undiscounted = compiled.curve_of(grouped)
-    policy = NetworkPolicy("q", compiled.to_numpy(layers), activation, tuple(model.periodic),
-                           np.asarray(model.input_low, float),
-                           np.asarray(model.input_high, float), model.actions)
+    policy = env.policy("q", compiled.to_numpy(layers), activation)
     updates = int(np.isfinite(log["loss"]).sum()) * config.gradient_steps
     return Trained(policy, steps, returns, undiscounted, {"q_loss": losses}, compile_s, train_s,
                    {"updates": updates})

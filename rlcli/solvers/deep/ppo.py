@@ -42,7 +42,7 @@ from ...networks import mlp
 from ...spec import Real, Strict
 from . import compiled
 from .driver import DeepAlgorithm, Trained
-from .environment import Environment
+from .environment import AnyEnvironment
 from .settings import Network
 
 Count = Annotated[int, Field(ge=1, le=100_000, strict=True)]
@@ -122,7 +122,7 @@ def gae(jnp: Any, lax: Any, rewards: Any, values: Any, next_values: Any, termina
     return advantages
 
 
-def train(env: Any, config: Any, rng: np.random.Generator, modules: Any) -> Trained:
+def train(env: AnyEnvironment, config: Any, rng: np.random.Generator, modules: Any) -> Trained:
     jax, jnp, optax = modules
     lax = jax.lax
     E, T = config.envs, config.rollout_steps
