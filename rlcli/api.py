@@ -216,9 +216,9 @@ def solved_family(run: RunSpec) -> str:
 
 
 SIMULATOR_ONLY = ("is a simulator (an environment run through its own step, with no model to "
-                  "solve): nothing solves it yet — run a policy on it with `rlcli simulate` (a "
-                  "`policy:` section or --policy RESULT.json); the deep-RL learners to come "
-                  "will learn it")
+                  "solve): only a learner that samples it can — name one (solver: {algorithm: "
+                  "ppo}, or dqn, sac, td3, ddpg) — or run a policy on it with `rlcli simulate` "
+                  "(a `policy:` section or --policy RESULT.json)")
 
 
 def nothing_solves(run: RunSpec) -> str:
@@ -251,7 +251,7 @@ def _check_solver_fits(run: RunSpec, source: Source) -> None:
         issues.append(Issue(("discretize",), _not_discretized(run.problem.kind, own), key=True))
     elif entry is None:
         pass  # a simulator: with_default_solver gives it no solver, and it needs none
-    elif family == "simulator":
+    elif family == "simulator" and family not in entry.families:
         issues.append(Issue(("solver", "algorithm"),
                             f"this '{run.problem.kind}' problem {SIMULATOR_ONLY}"))
     elif family not in entry.families and run.discretize is not None:

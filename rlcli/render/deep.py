@@ -31,7 +31,6 @@ def render(result: Result, console: Console) -> None:
         render_finite(result, console)
         return
     s, m, x = result.solution, result.model, result.solution.extras
-    assert isinstance(m, ContinuousModel)
     width = min(console.width, 100)
     info = Text()
     info.append(f"{result.spec.problem.kind}: {m.size}, γ = {m.discount:g}\n")
@@ -133,8 +132,7 @@ def phase_portrait(result: Result) -> RenderableType | None:
     """The trained policy's input over the state plane of a two-state system: one cell per
     point of a grid over the states' ranges, taller bars for larger inputs."""
     m = result.model
-    assert isinstance(m, ContinuousModel)
-    if m.n_states != 2 or m.n_inputs != 1:
+    if not isinstance(m, ContinuousModel) or m.n_states != 2 or m.n_inputs != 1:
         return None
     policy = network_from_json(result.solution.extras["network"])
     low = np.where(np.isfinite(m.state_low), m.state_low, -8.0)

@@ -30,7 +30,12 @@ from ...networks import NetworkPolicy
 from .. import measures
 from ..base import INFINITE, Solution, SolverEntry, Task
 from . import runtime
-from .environment import AnyEnvironment, Environment, FiniteEnvironment
+from .environment import (
+    AnyEnvironment,
+    Environment,
+    FiniteEnvironment,
+    SimulatorEnvironment,
+)
 
 CURVE_ROWS = 200  # learning-curve rows kept per run (means over windows beyond that)
 
@@ -70,10 +75,6 @@ def check_actions(name: str, algorithm: DeepAlgorithm, model: Any, config: Any =
     if isinstance(model, FiniteMDP):
         _check_finite(name, algorithm, model)
         return
-    if not isinstance(model, ContinuousModel):
-        raise SpecError(Issue(("solver", "algorithm"), (
-            f"{name} trains on a system rlcli can step inside its compiled loop; this one is "
-            "a simulator without a step rlcli has")))
     levels = getattr(config, "input_levels", None)
     if levels is not None and model.discrete:
         raise SpecError(Issue(("solver", "input_levels"), (
@@ -105,9 +106,13 @@ def _check_finite(name: str, algorithm: DeepAlgorithm, model: FiniteMDP) -> None
             "or ppo's softmax policy")))
 
 
-def environment(model: Any, jnp: Any, config: Any) -> AnyEnvironment:
+def environment(model: Any, jax: Any, config: Any) -> AnyEnvironment:
     """How the learner sees the model: a system's parallel environments (with its input box
-    cut into ``input_levels`` levels where asked), or a finite MDP's sampler."""
+    cut into ``input_levels`` levels where asked), a finite MDP's sampler, or a Gymnasium
+    simulator stepped on the host."""
+    jnp = jax.numpy
+    if model.family == "simulator":
+        return SimulatorEnvironment(model, jax)
     if isinstance(model, FiniteMDP):
         return FiniteEnvironment(model, jnp, getattr(config, "max_steps", None) or MAX_STEPS)
     levels = getattr(config, "input_levels", None)
@@ -124,7 +129,7 @@ def solve(name: str, algorithm: DeepAlgorithm, model: Any, config: Any,
     from .settings import tuned
 
     check_actions(name, algorithm, model, config)
-    config = tuned(config, algorithm.tuned, model.kind)
+    config = tuned(config, algorithm.tuned, model)
     if isinstance(model, FiniteMDP):
         reference = measures.exact_reference(model, np.random.default_rng(0), None)
         generators = task.rng.spawn(config.seeds)
@@ -189,8 +194,7 @@ def _finite_solution(model: FiniteMDP, runs: list[tuple[Trained, float]],
                     error_bound=float(gap), extras=extras, message=message)
 
 
-def references(model: ContinuousModel, stream: np.random.Generator,
-               episodes: int) -> dict[str, Any]:
+def references(model: Any, stream: np.random.Generator, episodes: int) -> dict[str, Any]:
     """What the trained policy is measured against on the same episodes: the LQR design about
     the system's equilibrium (``local_lqr``'s gain), where the system has one and the design
     exists. (The discretized-DP reference is a solve of its own: ``rlcli compare`` runs it
@@ -200,7 +204,7 @@ def references(model: ContinuousModel, stream: np.random.Generator,
     from ..local_lqr import Config as LocalLQR
     from ..local_lqr import design
 
-    if model.equilibrium is None:
+    if not isinstance(model, ContinuousModel) or model.equilibrium is None:
         return {}
     try:
         lin, lq_model = design(model, LocalLQR.model_validate({"algorithm": "local_lqr"}))
@@ -223,7 +227,7 @@ def train_seeds(name: str, algorithm: DeepAlgorithm, model: Any, config: Any,
     if workers > 1 and "jax" not in sys.modules and _can_fork():
         return _forked(name, algorithm, model, config, generators, workers)
     jax = runtime.modules(name)
-    env = environment(model, jax[1], config)
+    env = environment(model, jax[0], config)
     runs = []
     for i, rng in enumerate(generators):
         started = time.perf_counter()
@@ -262,7 +266,7 @@ def _one_thread() -> None:
 def _train_one(rng: np.random.Generator) -> tuple[Trained, float]:
     started = time.perf_counter()
     jax = runtime.modules(_JOB["name"])
-    env = environment(_JOB["model"], jax[1], _JOB["config"])
+    env = environment(_JOB["model"], jax[0], _JOB["config"])
     trained = _JOB["algorithm"].train(env, _JOB["config"], rng, jax)
     return trained, time.perf_counter() - started
 
@@ -373,7 +377,8 @@ def deep_learner(name: str, config: type, algorithm: DeepAlgorithm, summary: str
             raise SpecError(Issue(("solver", "max_steps"), (
                 "a system's time limit is its own: problem.max_steps"), key=True))
 
-    families = {"continuous"} | ({"finite"} if "discrete" in algorithm.actions else set())
+    families = {"continuous", "simulator"} | ({"finite"} if "discrete" in algorithm.actions
+                                              else set())
     return SolverEntry(name=name, config=config, solve=run, families=frozenset(families),
                        horizons=INFINITE, summary=summary, learner="deep", episodic=True,
                        check=check)

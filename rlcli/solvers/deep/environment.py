@@ -237,4 +237,100 @@ class FiniteEnvironment:
                         reward, terminal[x_next] | stuck, self.max_steps, model.discount)
 
 
-AnyEnvironment = Environment | FiniteEnvironment
+class SimulatorEnvironment:
+    """A Gymnasium environment without a model (a ``simulator``) as the deep learners'
+    environment: the same algorithms, the environment run *outside* the compiled region —
+    each step of the loop calls back to the host (``jax.experimental.io_callback``, ordered),
+    which steps a ``SyncVectorEnv`` of the environments. Slower than a system rlcli steps
+    itself, but the loop is the same compiled function.
+
+    The environments are made with Gymnasium's ``TimeLimit`` at the problem's ``max_steps``
+    and ``SAME_STEP`` autoreset, so the step that ends an episode returns the next episode's
+    first observation and the ended one's last (``final_obs``, what a truncation bootstraps
+    from). Their seeds are drawn from the run's generator when they start (``starts``); they
+    draw their own randomness from there, so nothing is drawn beforehand."""
+
+    def __init__(self, model: Any, jax: Any):
+        self.model, self.jax, self.jnp = model, jax, jax.numpy
+        self._vector: Any = None
+
+    @property
+    def n_features(self) -> int:
+        return len(self.model.states)
+
+    @property
+    def n_actions(self) -> int:
+        return 0 if self.model.actions is None else len(self.model.actions)
+
+    @property
+    def n_inputs(self) -> int:
+        return len(self.model.inputs)
+
+    def observe(self, x: Array) -> Array:
+        return x
+
+    def policy(self, head: str, layers: Layers, activation: str) -> NetworkPolicy:
+        m = self.model
+        return NetworkPolicy(head, layers, activation, (False,) * len(m.states), m.input_low,
+                             m.input_high, m.actions)
+
+    def starts(self, rng: np.random.Generator, count: int) -> np.ndarray:
+        """Make and seed the ``count`` environments; their first observations."""
+        gym, m = self.model._gym, self.model
+        if self._vector is not None:
+            self._vector.close()
+        self._vector = gym.vector.SyncVectorEnv(
+            [lambda: gym.make(m.id, max_episode_steps=m.max_steps, **m.kwargs)] * count,
+            autoreset_mode=gym.vector.AutoresetMode.SAME_STEP)
+        observations, _ = self._vector.reset(seed=[int(s) for s in
+                                                   rng.integers(0, 2**31, count)])
+        return self._columns(observations).astype(np.float32)
+
+    def draws(self, rng: np.random.Generator, steps: int, envs: int) -> Draws:
+        empty = np.zeros((steps, envs, 1), np.float32)
+        return Draws(empty, empty)
+
+    def reset(self, starts: np.ndarray) -> EnvState:
+        return _reset(self.jnp, starts)
+
+    def _columns(self, observations: Any) -> np.ndarray:
+        return np.asarray(observations, float).reshape(self._vector.num_envs, -1)
+
+    def _host_step(self, action: np.ndarray) -> tuple[np.ndarray, ...]:
+        space = self.model._action_space
+        if self.model.actions is not None:
+            act = np.asarray(action, np.int64) + int(space.start)
+        else:
+            act = np.clip(np.asarray(action, float), self.model.input_low, self.model.input_high)
+            act = act.reshape(len(act), *space.shape).astype(space.dtype)
+        observations, rewards, terminated, truncated, info = self._vector.step(act)
+        after = self._columns(observations)
+        final = after.copy()
+        ended = np.asarray(terminated) | np.asarray(truncated)
+        for i in np.flatnonzero(ended):
+            final[i] = np.asarray(info["final_obs"][i], float).ravel()
+        return (after.astype(np.float32), final.astype(np.float32),
+                np.asarray(rewards, np.float32), np.asarray(terminated, bool), ended)
+
+    def step(self, state: EnvState, action: Array, start: Array,
+             noise: Array) -> tuple[EnvState, Transition]:
+        jnp, jax = self.jnp, self.jax
+        b, n = state.x.shape
+        shapes = (jax.ShapeDtypeStruct((b, n), jnp.float32),
+                  jax.ShapeDtypeStruct((b, n), jnp.float32),
+                  jax.ShapeDtypeStruct((b,), jnp.float32), jax.ShapeDtypeStruct((b,), bool),
+                  jax.ShapeDtypeStruct((b,), bool))
+        after, final, reward, terminated, done = jax.experimental.io_callback(
+            self._host_step, shapes, action, ordered=True)
+        t = state.t + 1
+        discounted = state.discounted + reward * jnp.float32(self.model.discount) ** state.t
+        undiscounted = state.undiscounted + reward
+        zero = jnp.zeros_like(reward)
+        transition = Transition(state.x, action, reward, final, terminated, done,
+                                jnp.where(done, discounted, zero),
+                                jnp.where(done, undiscounted, zero))
+        return EnvState(after, jnp.where(done, 0, t), jnp.where(done, zero, discounted),
+                        jnp.where(done, zero, undiscounted)), transition
+
+
+AnyEnvironment = Environment | FiniteEnvironment | SimulatorEnvironment

@@ -22,7 +22,8 @@ the logits, or the mean μ_θ(x) clipped into the box.
 
 Tuned settings (``TUNED``) are RL Baselines3 Zoo's ``hyperparams/ppo.yml``: CartPole-v1
 (n_envs 8, n_steps 32, batch_size 256, gae_lambda 0.8, gamma 0.98, n_epochs 20, ent_coef 0,
-learning_rate lin_0.001, clip_range lin_0.2 — rlcli's clip stays 0.2, it does not anneal),
+learning_rate lin_0.001 — here annealed to 10⁻⁶, as rlcli's step sizes are > 0 — and clip_range
+lin_0.2 — rlcli's clip stays 0.2, it does not anneal),
 Pendulum-v1 (n_envs 4, n_steps 1024, gae_lambda 0.95, gamma 0.9, n_epochs 10, lr 1e-3,
 clip 0.2; the Zoo adds gSDE exploration, which rlcli does not have), Acrobot-v1 and
 MountainCar-v0 (n_envs 16, n_steps 256, gae_lambda 0.94/0.98, gamma 0.99, n_epochs 4,
@@ -85,7 +86,7 @@ TUNED: dict[str, dict[str, Any]] = {
     "*": DEFAULTS,
     "cartpole": {**DEFAULTS, "envs": 8, "rollout_steps": 32, "minibatch": 256,
                  "gae_lambda": 0.8, "discount": 0.98, "epochs": 20,
-                 "learning_rate": {"kind": "linear", "start": 1e-3, "end": 0.0}},
+                 "learning_rate": {"kind": "linear", "start": 1e-3, "end": 1e-6}},
     "pendulum": {**DEFAULTS, "envs": 4, "rollout_steps": 1024, "minibatch": 64,
                  "gae_lambda": 0.95, "discount": 0.9, "epochs": 10, "learning_rate": 1e-3},
     # No Zoo entry: rlcli's own, measured (README): σ = e⁻¹ at the start keeps the balancing

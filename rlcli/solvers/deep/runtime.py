@@ -29,6 +29,7 @@ def modules(algorithm: str) -> tuple[ModuleType, Any, ModuleType]:
     try:
         os.environ.setdefault("JAX_PLATFORMS", "cpu")
         import jax
+        import jax.experimental
         import jax.numpy as jnp
         import optax
     except ImportError:

@@ -1,7 +1,7 @@
 """Settings every deep learner shares (README, "Deep RL"): the budget in environment steps, the
 seeds, the network, the step size, the discount it trains with, and how its policy is scored.
 
-``tuned(config, kind)`` fills the settings a spec leaves out with RL Baselines3 Zoo's tuned
+``tuned(config, table, model)`` fills the settings a spec leaves out with RL Baselines3 Zoo's tuned
 values for that problem kind where the Zoo has them (Raffin 2020, ``hyperparams/<algo>.yml``;
 each algorithm module lists its table and cites the entry), so naming an algorithm and a
 budget works; a key the spec gives is never changed.
@@ -51,9 +51,17 @@ class DeepConfig(Strict):
         "action) on the system, the same episodes for every seed and every solver.")
 
 
-def tuned(config: Any, table: dict[str, dict[str, Any]], kind: str) -> Any:
-    """``config`` with the Zoo's values for ``kind`` (else the table's ``*`` entry, the
-    algorithm's own defaults) where the spec gave none."""
+# The Gymnasium environments whose tuned settings are those of rlcli's built-in twin.
+GYMNASIUM_TWINS = {"CartPole-v1": "cartpole", "Pendulum-v1": "pendulum",
+                   "Acrobot-v1": "acrobot", "MountainCarContinuous-v0": "mountain_car"}
+
+
+def tuned(config: Any, table: dict[str, dict[str, Any]], model: Any) -> Any:
+    """``config`` with the Zoo's values for the model's kind (a Gymnasium environment's: its
+    built-in twin's) — else the table's ``*`` entry, the algorithm's own defaults — where the
+    spec gave none."""
+    kind = model if isinstance(model, str) else GYMNASIUM_TWINS.get(getattr(model, "id", ""),
+                                                                    model.kind)
     entry = table.get(kind, table.get("*", {}))
     values = {k: v for k, v in entry.items() if k not in config.model_fields_set}
     if "network" in values and isinstance(values["network"], dict):

@@ -123,8 +123,8 @@ POLICY_GRADIENT_KEYS = ("actor", "critic_rate", "batch", "episodes", "optimizer"
 def uses_network(model: Any, config: Config) -> bool:
     """A network policy on a continuous system, or on a finite MDP when ``network`` is given
     (its states one-hot); else the softmax (finite) or linear-Gaussian (lqr) policy."""
-    return model.family == "continuous" or (model.family == "finite"
-                                            and "network" in config.model_fields_set)
+    return model.family in ("continuous", "simulator") or (
+        model.family == "finite" and "network" in config.model_fields_set)
 
 
 def _check(model: Any, config: Config, directory: Any) -> None:
@@ -173,4 +173,4 @@ _POLICY_GRADIENT = gradient_learner(
     "softmax (finite), linear-Gaussian (lqr) or network policies (continuous systems)",
     FINITE | LQ)
 ENTRY = replace(_POLICY_GRADIENT, solve=_solve, check=_check,
-                families=_POLICY_GRADIENT.families | {"continuous"})
+                families=_POLICY_GRADIENT.families | {"continuous", "simulator"})
