@@ -121,7 +121,7 @@ def with_default_solver(data: dict[str, Any]) -> dict[str, Any]:
         if discount is None and entry is not None and "discount" in entry.spec.model_fields:
             discount = entry.spec.model_fields["discount"].default  # γ of the kind's default
         family = None if entry is None else _family_of(entry, problem)
-        if family == "simulator":  # nothing solves a simulator (yet): no default solver
+        if family == "simulator":  # only a learner named in the spec solves a simulator
             return data
         if (family == "continuous" and data.get("discretize") is None and entry is not None
                 and entry.has_equilibrium is not None and not entry.has_equilibrium(problem)):

@@ -7,7 +7,7 @@ description: >
   the force as input (masscart 1 kg, masspole 0.1 kg, half-length 0.5 m, g = 9.8 m/s²); with
   u_ref = 0.5 the nearest action to u = 0.5 − K·x is "right" exactly where the LQR force
   −K·x is positive. It holds every episode for the full 500 steps (tests/test_gymnasium_kind.py).
-  Run it with `rlcli simulate`; nothing solves a simulator yet.
+  Run it with `rlcli simulate`; a deep learner named in a solver: section trains on it.
 problem:
   kind: gymnasium
   id: CartPole-v1

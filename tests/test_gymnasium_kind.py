@@ -375,9 +375,10 @@ def test_misplaced_keys(tmp_path: Path) -> None:
     assert "problem.kwargs.fickle_passenger:" in message
 
 
-def test_a_simulator_is_not_solved_or_discretized(tmp_path: Path) -> None:
+def test_a_simulator_is_solved_by_learners_only_and_not_discretized(tmp_path: Path) -> None:
     message = error_of(tmp_path, "problem: {kind: gymnasium, id: CartPole-v1}\n", "solve")
     assert "problem.kind:" in message and "`rlcli simulate`" in message
+    assert "algorithm: ppo" in message  # the deep learners sample it (test_deep_environments)
     message = error_of(tmp_path, "problem: {kind: gymnasium, id: CartPole-v1}\n"
                                  "solver: {algorithm: value_iteration}\n")
     assert "solver.algorithm:" in message and "is a simulator" in message

@@ -181,10 +181,10 @@ def _variant(spec: str, solver: str | None, sets: list[str], distinct: list[str]
     ``label``, else its algorithm and the settings in ``distinct`` (those that set it apart from
     the other variants); settings of the problem make it another problem."""
     loaded = load(spec, overrides=sets, solver=solver)
-    if loaded.spec.solver is None:  # a Gymnasium simulator: nothing solves it yet
+    if loaded.spec.solver is None:  # a Gymnasium simulator without a learner named
         raise SpecError([Issue((), f"{spec}: '{loaded.spec.problem.kind}' here is a simulator; "
-                                   "no solver applies to it, so there is nothing to compare "
-                                   "(rlcli simulate runs a policy on it)")])
+                                   "only a deep learner solves it and the spec names none "
+                                   "(--solver ppo, dqn, sac, td3 or ddpg)")])
     config = type(loaded.spec.solver)
     if "seeds" in config.model_fields and loaded.spec.solver.seeds != 1:
         # The comparison's seeds replace a learner's own: one learner per task.
