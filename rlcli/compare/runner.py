@@ -38,7 +38,9 @@ class Outcome:
 
 # The algorithms this process has run once: the first solve of each in a process pays its
 # one-time start (imports, numba loading the compiled kernels: up to ~0.6 s), which is no part
-# of the algorithm's speed, so that solve is run twice and the second one counts.
+# of the algorithm's speed, so that solve is run twice and the second one counts — except a
+# deep learner's, whose result times its compilation and its training apart (``timing``), and
+# whose second run would be a whole training again.
 _WARM: set[str] = set()
 
 
@@ -47,8 +49,13 @@ def execute(task: Task) -> Outcome:
     outcome = _attempt(task)
     if outcome.status == "ok" and task.algorithm not in _WARM:
         _WARM.add(task.algorithm)
-        outcome = _attempt(task)
+        if not _trained_a_network(outcome):
+            outcome = _attempt(task)
     return outcome
+
+
+def _trained_a_network(outcome: Outcome) -> bool:
+    return outcome.result is not None and "network" in json.loads(outcome.result)
 
 
 def _attempt(task: Task) -> Outcome:
