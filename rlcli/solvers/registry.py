@@ -32,6 +32,9 @@ SOLVERS: LazyRegistry[SolverEntry] = LazyRegistry(
         "off_policy_pg": ("gradient.off_policy_pg", "ENTRY"),
         "ppo": ("gradient.ppo", "ENTRY"),
         "dpg": ("gradient.dpg", "ENTRY"),
+        "sac": ("deep.sac", "ENTRY"),
+        "td3": ("deep.td3", "ENTRY"),
+        "ddpg": ("deep.ddpg", "ENTRY"),
     },
 )
 
