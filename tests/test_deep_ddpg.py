@@ -4,6 +4,8 @@ the pendulum — it clearly improves on its untrained policy."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -15,7 +17,7 @@ from rlcli.networks import NetworkPolicy, init_mlp
 from rlcli.problems.pendulum import PendulumProblem, build
 from rlcli.solvers.deep.deterministic import ACTOR_GAIN
 
-STEPS = 6000
+SPECS = Path(__file__).resolve().parent.parent / "specs"
 
 
 def untrained_return() -> float:
@@ -30,14 +32,12 @@ def untrained_return() -> float:
 
 
 def test_ddpg_improves_clearly_on_its_untrained_policy_on_the_pendulum() -> None:
-    """DDPG, the Zoo's Pendulum-v1 settings (γ 0.98, lr 1e-3, noise 0.1) with [64, 64]
+    """specs/pendulum_ddpg.yaml: DDPG, the Zoo's Pendulum-v1 settings (γ 0.98, lr 1e-3, noise 0.1) with [64, 64]
     networks, learning_starts 1,000 and 6,000 steps, one seed. The untrained actor scores about
     −1,200 (it barely pushes); a policy that swings up from most starts scores above −600. In
-    development DDPG reached about −150 here (a smoke test: the gate is loose on purpose, DDPG
+    development DDPG reached −158 here (and −147 on a second seed) (a smoke test: the gate is loose on purpose, DDPG
     is known to be brittle across seeds — Fujimoto et al. 2018 §6)."""
-    r = rlcli.solve({"seed": 0, "problem": {"kind": "pendulum"},
-                     "solver": {"algorithm": "ddpg", "steps": STEPS, "learning_starts": 1000,
-                                "network": {"hidden": [64, 64], "activation": "relu"}}})
+    r = rlcli.solve(SPECS / "pendulum_ddpg.yaml")
     trained = r.solution.extras["evaluation"]["mean_undiscounted_return"]
     before = untrained_return()
     assert before < -1000

@@ -115,8 +115,11 @@ def test_sac_balances_the_pendulum_within_the_zoo_budget() -> None:
     Stable-Baselines3's) but [64, 64] networks and 5,000 of the Zoo's 20,000 steps, 2 seeds.
     Both seeds' deterministic policies score a mean undiscounted return ≥ −200 over the 100
     evaluation episodes (Gymnasium's Pendulum-v1 is 'solved' near −150 to −200 from random
-    starts; an untrained or random policy scores about −1,200). In development 6 of 6 seeds
-    (run seeds 0, 1, 2) passed at 5,000 steps; at 4,000 steps one of 4 landed at −267."""
+    starts; an untrained or random policy scores about −1,200). The spec's seed passes with a
+    margin (−147 and −147); in development the learners of run seeds 0, 1, 2 at 5,000 steps
+    scored −147, −147 | −358, −154 | −146, −144: about 1 in 6 lands near −350 (a policy that
+    misses the swing-up from some starts), at 8,000 steps too (−347 once in 6), and 4,000 steps
+    already fail one seed in 4 (−267) — so 5,000 is the smallest budget tried that passes."""
     r = rlcli.solve(SPECS / "pendulum_sac.yaml")
     returns = [run["undiscounted_return"] for run in r.solution.extras["seeds"]["runs"]]
     assert len(returns) == 2

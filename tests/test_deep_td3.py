@@ -110,7 +110,9 @@ def test_td3_balances_the_pendulum_within_the_zoo_budget() -> None:
     noise 0.1) but [64, 64] networks, learning_starts 1,000 (the Zoo's 10,000 is half its
     budget) and 10,000 steps, 2 seeds: both seeds' deterministic policies score a mean
     undiscounted return ≥ −200 over the 100 evaluation episodes (an untrained policy: about
-    −1,200)."""
+    −1,200). The spec's seed scores −170 and −146; in development run seeds 0, 1, 2 at
+    10,000 steps scored −170, −146 | −155, −153 | −146, −232, and at 8,000 steps −158, −161 |
+    …, −538 | −155, −154 — 10,000 is the smallest budget tried whose seeds 0 and 1 all pass."""
     r = rlcli.solve(SPECS / "pendulum_td3.yaml")
     returns = [run["undiscounted_return"] for run in r.solution.extras["seeds"]["runs"]]
     assert len(returns) == 2
