@@ -112,7 +112,7 @@ def test_td3_balances_the_pendulum_within_the_zoo_budget() -> None:
     undiscounted return ≥ −200 over the 100 evaluation episodes (an untrained policy: about
     −1,200). The spec's seed scores −170 and −146; in development run seeds 0, 1, 2 at
     10,000 steps scored −170, −146 | −155, −153 | −146, −232, and at 8,000 steps −158, −161 |
-    …, −538 | −155, −154 — 10,000 is the smallest budget tried whose seeds 0 and 1 all pass."""
+    −161, −538 | −155, −154 — 10,000 is the smallest budget tried whose seeds 0 and 1 all pass."""
     r = rlcli.solve(SPECS / "pendulum_td3.yaml")
     returns = [run["undiscounted_return"] for run in r.solution.extras["seeds"]["runs"]]
     assert len(returns) == 2

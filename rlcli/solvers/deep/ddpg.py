@@ -4,7 +4,7 @@ target networks — the kernel of ``deterministic.py`` with one critic, no delay
 smoothing (Stable-Baselines3's DDPG is TD3 configured so, as this is).
 
 Defaults: Stable-Baselines3's DDPG (lr 1e-3, buffer 10⁶, batch 256, τ 0.005, learning_starts
-100, train_freq 1, gradient_steps 1, net [256, 256] ReLU) with Gaussian exploration σ = 0.1
+100, train_freq 1, gradient_steps 1, net [400, 300] ReLU) with Gaussian exploration σ = 0.1
 half-widths. Zoo (rl-baselines3-zoo hyperparams/ddpg.yml, commit 22e3ff2): ``Pendulum-v1``:
 n_timesteps 20000, gamma 0.98, buffer_size 200000, learning_starts 10000, noise_type normal,
 noise_std 0.1, gradient_steps 1, train_freq 1, learning_rate 1e-3, net [400, 300];

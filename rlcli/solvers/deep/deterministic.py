@@ -36,15 +36,18 @@ from . import compiled
 from .driver import Trained
 from .environment import Environment
 from .offpolicy import Agent, OffPolicyConfig, critic_input, polyak, run
-from .settings import Positive
+from .settings import Network, Positive
 
 ACTOR_GAIN = 0.01  # the actor's output layer starts near μ = 0
 Noise = Annotated[Real, Field(ge=0.0, le=10.0)]
 
 
 class DeterministicConfig(OffPolicyConfig):
-    """Keys TD3 and DDPG share (defaults Stable-Baselines3's TD3 and DDPG)."""
+    """Keys TD3 and DDPG share (defaults Stable-Baselines3's TD3 and DDPG: its MLP policy's
+    [400, 300] networks, Fujimoto et al.'s)."""
 
+    network: Network = Field(Network(hidden=[400, 300], activation="relu"),
+                             description="The actor's and each critic's hidden layers.")
     learning_rate: Positive = Field(1e-3, description="Adam's step size (actor and critics).")
     exploration_noise: Noise = Field(
         0.1, description="σ of the Gaussian added to the actor's action while training, in "

@@ -5,7 +5,7 @@ smoothing — the kernel and its pseudo-code are in ``deterministic.py``.
 
 Defaults: Stable-Baselines3's TD3 (lr 1e-3, buffer 10⁶, batch 256, τ 0.005, learning_starts
 100, train_freq 1, gradient_steps 1, policy_delay 2, target_policy_noise 0.2, target_noise_clip
-0.5, net [256, 256] ReLU) with Gaussian exploration σ = 0.1 half-widths. Zoo (rl-baselines3-zoo
+0.5, net [400, 300] ReLU) with Gaussian exploration σ = 0.1 half-widths. Zoo (rl-baselines3-zoo
 hyperparams/td3.yml, commit 22e3ff2): ``Pendulum-v1``: n_timesteps 20000, gamma 0.98,
 buffer_size 200000, learning_starts 10000, noise_type normal, noise_std 0.1, gradient_steps 1,
 train_freq 1, learning_rate 1e-3, net [400, 300]; ``MountainCarContinuous-v0``: n_timesteps
