@@ -126,3 +126,14 @@ def test_sac_balances_the_pendulum_within_the_zoo_budget() -> None:
     assert min(returns) >= -200, returns
     assert r.solution.extras["evaluation"]["mean_undiscounted_return"] >= -200
     assert r.solution.extras["network"]["head"] == "tanh"
+
+
+def test_same_seed_same_policy_and_another_seed_another() -> None:
+    """Everything random comes from the run's seed: two runs of a small spec give the same
+    weights to the last bit; a different seed does not."""
+    spec = {"problem": {"kind": "pendulum"},
+            "solver": {"algorithm": "sac", "steps": 300, "learning_starts": 100,
+                       "network": {"hidden": [16], "activation": "relu"}}}
+    a, b, c = (rlcli.solve({**spec, "seed": s}).solution.extras["network"] for s in (3, 3, 4))
+    assert a == b
+    assert a != c
