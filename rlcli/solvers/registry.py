@@ -33,6 +33,9 @@ SOLVERS: LazyRegistry[SolverEntry] = LazyRegistry(
         "ppo": ("gradient.ppo", "ENTRY"),
         "dpg": ("gradient.dpg", "ENTRY"),
         "dqn": ("deep.dqn", "ENTRY"),
+        "sac": ("deep.sac", "ENTRY"),
+        "td3": ("deep.td3", "ENTRY"),
+        "ddpg": ("deep.ddpg", "ENTRY"),
     },
 )
 

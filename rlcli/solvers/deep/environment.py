@@ -100,6 +100,10 @@ class Environment:
                  self.model.noise.draw(rng, steps * envs, n).reshape(steps, envs, n))
         return Draws(starts.astype(np.float32), noise.astype(np.float32))
 
+    def input_box(self) -> tuple[np.ndarray, np.ndarray]:
+        """The inputs' bounds (low, high), (m,) each."""
+        return self.model.input_low, self.model.input_high
+
     def policy(self, head: str, layers: Layers, activation: str) -> NetworkPolicy:
         """The trained network (numpy weights) as the system's controller."""
         m = self.model
@@ -188,10 +192,14 @@ class FiniteEnvironment:
         index = x[:, 0].astype(jnp.int32)
         return (index[:, None] == jnp.arange(self.model.n_states)).astype(jnp.float32)
 
+    def input_box(self) -> tuple[np.ndarray, np.ndarray]:
+        """The action indices' range, as a one-input box."""
+        return np.zeros(1), np.full(1, self.model.n_actions - 1.0)
+
     def policy(self, head: str, layers: Layers, activation: str) -> NetworkPolicy:
         """The trained network on one-hot states; its "inputs" are the action indices."""
         k = self.model.n_actions
-        return NetworkPolicy(head, layers, activation, (), np.zeros(1), np.full(1, k - 1.0),
+        return NetworkPolicy(head, layers, activation, (), *self.input_box(),
                              np.arange(k, dtype=float)[:, None], self.model.n_states)
 
     def starts(self, rng: np.random.Generator, count: int) -> np.ndarray:
@@ -268,6 +276,9 @@ class SimulatorEnvironment:
 
     def observe(self, x: Array) -> Array:
         return x
+
+    def input_box(self) -> tuple[np.ndarray, np.ndarray]:
+        return self.model.input_low, self.model.input_high
 
     def policy(self, head: str, layers: Layers, activation: str) -> NetworkPolicy:
         m = self.model
