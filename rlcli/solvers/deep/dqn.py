@@ -2,7 +2,9 @@
 "Human-level control through deep reinforcement learning"), with the double-DQN target
 (van Hasselt, Guez and Silver 2016, "Deep reinforcement learning with double Q-learning") and
 Stable-Baselines3's schedule of collection, updates and target copies (Raffin et al. 2021; the
-tuned settings from RL Baselines3 Zoo, ``hyperparams/dqn.yml``).
+tuned settings from RL Baselines3 Zoo, ``hyperparams/dqn.yml``, except on the cart-pole: CleanRL's
+``dqn_jax.py`` CartPole-v1 arguments (Huang et al. 2022) with the step size annealed to 0 — the
+Zoo's entry, kept as ``ZOO_CARTPOLE``, balanced 1 seed of 2; see ``TUNED``).
 
 Q_φ(x, ·) is an MLP with one output per discrete action; Q_φ⁻ its target copy. With ``envs``
 parallel environments and t the transitions collected so far (of the budget T = ``steps``)::
@@ -21,7 +23,8 @@ parallel environments and t the transitions collected so far (of the budget T = 
             y = r + γ(1 − terminated)·Q_φ⁻(x', u*),
                 u* = argmax_u Q_φ(x', u)   (``double``: van Hasselt et al. 2016)
                 u* = argmax_u Q_φ⁻(x', u)  (plain DQN, the max of (3.126))
-            φ ← Adam step on mean_B ℓ(y − Q_φ(x, u))   (y held fixed)
+            φ ← Adam step of size α_j on mean_B ℓ(y − Q_φ(x, u))   (y held fixed; α_j the
+                ``learning_rate`` schedule at the j-th update of the run's J, e.g. linear to 0)
                 ℓ = Huber with δ = 1 (``huber``, SB3's smooth L1), or d² (``squared``, (3.126))
 
 The greedy policy argmax_u Q_φ(x, u) is the result (head ``q``). As in SB3, target copies are
@@ -29,7 +32,10 @@ counted in environment steps (with b environments, every ⌊interval / b⌋ step
 so a Zoo setting with a short interval and long ``train_frequency`` copies the target once
 before each burst of updates. The run collects whole rounds of ``train_frequency`` × ``envs``
 transitions (SB3 does the same), so it may take up to one round more than ``steps``.
-The network starts from PyTorch's default initialization, as SB3's does (``initial_network``;
+Defaults per problem kind (``TUNED``): cart-pole, CleanRL's settings with the annealed step
+size (5·10⁵ steps, 500 of 500 on every seed measured); acrobot, the Zoo's; gridworld (finite MDPs,
+one-hot states), rlcli's own, measured on Frozen Lake 4×4 (the greedy policy optimal at 5·10⁴
+steps). The network starts from PyTorch's default initialization, as SB3's does (``initial_network``;
 not the orthogonal one of ``rlcli.networks``). The difference from SB3: ``double`` is on by
 default (SB3's DQN takes the plain max).
 
@@ -44,8 +50,9 @@ import itertools
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, field_validator
 
+from ... import schedules
 from ...networks import mlp
 from ...spec import Real
 from . import compiled, replay
@@ -63,7 +70,10 @@ class Config(DeepConfig):
     algorithm: Literal["dqn"]
     network: Network = Field(Network(hidden=[64, 64], activation="relu"),
                              description="The Q-network's hidden layers (SB3's default).")
-    learning_rate: Positive = Field(1e-4, description="Adam's step size.")
+    learning_rate: schedules.Schedule = Field(  # type: ignore[assignment]
+        schedules.ConstantSchedule(kind="constant", value=1e-4),
+        description="Adam's step size: a number, or a schedule over the updates (e.g. "
+                    "{kind: linear, start: 1e-3, end: 0}: annealed to 0 at the last update).")
     max_grad_norm: Positive | None = Field(
         10.0, description="Clip each update's gradient to this global norm (SB3's 10).")
     buffer_size: Annotated[int, Field(ge=1, le=10**7, strict=True)] = Field(
@@ -100,6 +110,15 @@ class Config(DeepConfig):
     envs: Annotated[int, Field(ge=1, le=1024, strict=True)] = Field(
         1, description="Parallel environments.")
 
+    @field_validator("learning_rate")
+    @classmethod
+    def _rate_range(cls, v: Any) -> Any:
+        # a schedule may end at 0 (annealed), but a constant rate of 0 learns nothing
+        if v.kind == "constant" and v.value <= 0.0:
+            raise ValueError(f"learning_rate must be positive, got {v.value:g}")
+        return schedules.check_range(v, 0.0, float("inf"), open_low=False,
+                                     what="learning_rate")
+
 
 # RL Baselines3 Zoo, hyperparams/dqn.yml (commit 22e3ff2 of DLR-RM/rl-baselines3-zoo):
 # the CartPole-v1 ("Almost Tuned") and Acrobot-v1 ("Tuned") entries; policy_kwargs
@@ -108,18 +127,67 @@ class Config(DeepConfig):
 # MountainCar-v0 entry is the discrete car (force 0.001, −1 per step), not rlcli's
 # mountain_car (MountainCarContinuous-v0's reward), so it is not used.
 _ZOO_NETWORK = {"hidden": [256, 256], "activation": "relu"}
+# The Zoo's CartPole-v1 entry, kept for reference (and for a spec to name its keys): NOT the
+# default. Measured (seeds 0 and 1 of specs/cartpole_dqn.yaml, 5·10⁴ steps): evaluation
+# returns 500 and 127 — the greedy policy reaches 500 and then collapses; SB3 itself with these
+# settings balanced 1 of 2 seeds; with the step size annealed linearly to 0: 239 and 500.
+ZOO_CARTPOLE: dict[str, Any] = {
+    "steps": 50_000, "learning_rate": 2.3e-3, "batch_size": 64, "buffer_size": 100_000,
+    "learning_starts": 1000, "discount": 0.99, "target_update_interval": 10,
+    "train_frequency": 256, "gradient_steps": 128, "exploration_fraction": 0.16,
+    "exploration_final_eps": 0.04, "network": _ZOO_NETWORK}
+# The cart-pole default instead: CleanRL's dqn_jax.py CartPole-v1 arguments (vwxyzjn/cleanrl,
+# cleanrl/dqn_jax.py, commit 004f8a0: total_timesteps 5·10⁵, learning_rate 2.5e-4,
+# buffer_size 10⁴, gamma 0.99, tau 1, target_network_frequency 500, batch_size 128, ε from 1
+# to 0.05 over half the budget, learning_starts 10⁴, train_frequency 10, a [120, 84] ReLU
+# network, the plain max target, the squared loss, no gradient clipping), with one change of
+# rlcli's: the step size annealed linearly from 2.5e-4 to 0 over the updates. Measured on this
+# 2-core machine (seeds 0–3 of specs/cartpole_dqn.yaml, ≈ 35 s of training per seed):
+# CleanRL's constant step size gave 485 and 500 (seeds 0, 1); annealed, 500 on all four
+# seeds; annealed at half the budget (2.5·10⁵ steps): 495, 500, 445, 434.
+CLEANRL_CARTPOLE: dict[str, Any] = {
+    "steps": 500_000, "learning_rate": {"kind": "linear", "start": 2.5e-4, "end": 0.0},
+    "buffer_size": 10_000, "discount": 0.99, "tau": 1.0, "target_update_interval": 500,
+    "batch_size": 128, "exploration_initial_eps": 1.0, "exploration_final_eps": 0.05,
+    "exploration_fraction": 0.5, "learning_starts": 10_000, "train_frequency": 10,
+    "gradient_steps": 1, "network": {"hidden": [120, 84], "activation": "relu"},
+    "double": False, "loss": "squared", "max_grad_norm": None}
 TUNED: dict[str, dict[str, Any]] = {
-    "cartpole": {"steps": 50_000, "learning_rate": 2.3e-3, "batch_size": 64,
-                 "buffer_size": 100_000, "learning_starts": 1000, "discount": 0.99,
-                 "target_update_interval": 10, "train_frequency": 256, "gradient_steps": 128,
-                 "exploration_fraction": 0.16, "exploration_final_eps": 0.04,
-                 "network": _ZOO_NETWORK},
+    "cartpole": CLEANRL_CARTPOLE,
     "acrobot": {"steps": 100_000, "learning_rate": 6.3e-4, "batch_size": 128,
                 "buffer_size": 50_000, "learning_starts": 0, "discount": 0.99,
                 "target_update_interval": 250, "train_frequency": 4, "gradient_steps": 4,
                 "exploration_fraction": 0.12, "exploration_final_eps": 0.1,
                 "network": _ZOO_NETWORK},
+    # No Zoo or CleanRL entry: rlcli's own, measured on Frozen Lake 4×4 (preset
+    # frozen_lake_4x4, γ = 0.99, max_steps 100, one-hot states): the greedy policy's exact
+    # value over V* at the start was 1.0 on each of seeds 0–7 (≈ 3.5 s of training per seed);
+    # at 3·10⁴ steps 7 of 8 seeds ≥ 0.9 (one 0.89), at 2·10⁴ 7 of 8 (one 0.87), at 10⁴ 5 of 8.
+    # SB3's defaults (lr 10⁻⁴ constant, batch 32, a target copy every 10⁴ steps, ε falling over
+    # 10 % of the budget) gave 0.03 and 0 on seeds 0 and 1 at 2·10⁴ steps.
+    "gridworld": {"steps": 50_000, "learning_rate": {"kind": "linear", "start": 1e-3, "end": 0.0},
+                  "batch_size": 128, "buffer_size": 50_000, "learning_starts": 1000,
+                  "target_update_interval": 500, "train_frequency": 4, "gradient_steps": 1,
+                  "exploration_fraction": 0.5, "exploration_final_eps": 0.05,
+                  "network": {"hidden": [64], "activation": "relu"}},
 }
+
+
+def learning_rates(rate: Any, updates: int) -> np.ndarray:
+    """α at each of the run's ``updates`` (a number is a constant; a table's dict a schedule)."""
+    if isinstance(rate, dict):
+        rate = schedules.LinearSchedule.model_validate(rate) if rate.get("kind") == "linear" \
+            else schedules.ExponentialSchedule.model_validate(rate)
+    if isinstance(rate, int | float):
+        return np.full(max(updates, 1), float(rate), np.float32)
+    return np.array([schedules.value(rate, k, updates) for k in range(max(updates, 1))],
+                    np.float32)
+
+
+def learning_rounds(rounds: int, per_round: int, learning_starts: int) -> int:
+    """Rounds that end with updates: those after which more than ``learning_starts``
+    transitions have been collected."""
+    return int(sum(r * per_round > learning_starts for r in range(1, rounds + 1)))
 
 
 def epsilon(xp: Any, t: Any, budget: int, fraction: float, initial: float,
@@ -212,7 +280,11 @@ def train(env: AnyEnvironment, config: Config, rng: np.random.Generator,
     starts = jnp.asarray(draws.starts.reshape(rounds, every, envs, -1))
     noise = jnp.asarray(draws.noise.reshape(rounds, every, envs, -1))
     key = jax.random.PRNGKey(int(rng.integers(0, 2**31 - 1)))
-    opt = compiled.optimizer(optax, config.learning_rate, config.max_grad_norm)
+    rates = jnp.asarray(learning_rates(
+        config.learning_rate,
+        learning_rounds(rounds, per_round, learning_starts) * config.gradient_steps))
+    opt = compiled.optimizer(
+        optax, lambda count: rates[jnp.minimum(count, len(rates) - 1)], config.max_grad_norm)
 
     def q(layers: Any, obs: Any) -> Any:
         return mlp(jnp, layers, obs, activation)
