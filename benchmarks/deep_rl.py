@@ -36,20 +36,33 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
 SPECS = ROOT / "specs"
-# task -> (rlcli spec, SB3 task name, seeds, steps)
-TASKS: dict[str, tuple[str, str, int, int]] = {
-    "ppo_cartpole": ("cartpole_ppo.yaml", "ppo_cartpole", 1, 100_000),
-    "ppo_cartpole_16": ("cartpole_ppo.yaml", "ppo_cartpole", 16, 100_000),
-    "dqn_cartpole": ("cartpole_dqn.yaml", "dqn_cartpole", 1, 50_000),
-    "ppo_pendulum": ("pendulum_ppo.yaml", "ppo_pendulum", 1, 100_000),
-    "sac_pendulum": ("pendulum_sac.yaml", "sac_pendulum", 1, 20_000),
+# task -> (rlcli spec, SB3 task name, seeds, steps, settings set on rlcli's side). Both sides
+# run RL Baselines3 Zoo's settings for the task: rlcli's tuned defaults are the Zoo's for PPO;
+# for DQN the cart-pole default is CleanRL's (5·10⁵ steps, more reliable), so the Zoo's are set
+# here, with SB3's plain max target, Huber loss and gradient clipping at 10; the SAC example
+# spec uses small networks, so the Zoo's [256, 256] is set back.
+ZOO_DQN = ["learning_rate=0.0023", "batch_size=64", "buffer_size=100000",
+           "learning_starts=1000", "discount=0.99", "target_update_interval=10",
+           "train_frequency=256", "gradient_steps=128", "exploration_fraction=0.16",
+           "exploration_final_eps=0.04", "network.hidden=[256, 256]", "network.activation=relu",
+           "double=false", "loss=huber", "max_grad_norm=10"]
+TASKS: dict[str, tuple[str, str, int, int, list[str]]] = {
+    "ppo_cartpole": ("cartpole_ppo.yaml", "ppo_cartpole", 1, 100_000, []),
+    "ppo_cartpole_16": ("cartpole_ppo.yaml", "ppo_cartpole", 16, 100_000, []),
+    "dqn_cartpole": ("cartpole_dqn.yaml", "dqn_cartpole", 1, 50_000, ZOO_DQN),
+    "ppo_pendulum": ("pendulum_ppo.yaml", "ppo_pendulum", 1, 100_000, []),
+    "sac_pendulum": ("pendulum_sac.yaml", "sac_pendulum", 1, 20_000,
+                     ["network.hidden=[256, 256]"]),
 }
 
 
-def rlcli_run(spec: str, seeds: int, steps: int, cache: Path) -> dict[str, Any]:
+def rlcli_run(spec: str, seeds: int, steps: int, sets: list[str],
+              cache: Path) -> dict[str, Any]:
     """``rlcli solve`` in a fresh process: wall time, training time, steps/s, returns."""
     command = [sys.executable, "-m", "rlcli", "solve", str(SPECS / spec), "--json",
                "--set", f"solver.seeds={seeds}", "--set", f"solver.steps={steps}"]
+    for setting in sets:
+        command += ["--set", f"solver.{setting}"]
     env = {**os.environ, "XDG_CACHE_HOME": str(cache)}
     started = time.perf_counter()
     done = subprocess.run(command, capture_output=True, text=True, env=env, check=True)
@@ -93,9 +106,9 @@ def main() -> None:
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     warm: Path | None = None
     for task in args.tasks.split(","):
-        spec, peer_task, seeds, steps = TASKS[task]
+        spec, peer_task, seeds, steps, sets = TASKS[task]
         cache = Path(tempfile.mkdtemp(prefix="rlcli-jax-cache-"))
-        ours = rlcli_run(spec, seeds, steps, cache)
+        ours = rlcli_run(spec, seeds, steps, sets, cache)
         if task == "ppo_cartpole":
             warm = cache
         else:
@@ -119,7 +132,7 @@ def main() -> None:
                    else "—")
         print("| " + " | ".join(row) + " |", flush=True)
     if warm is not None:
-        cached = rlcli_run("cartpole_ppo.yaml", 1, 100_000, warm)
+        cached = rlcli_run("cartpole_ppo.yaml", 1, 100_000, [], warm)
         print(f"\ncached re-run of specs/cartpole_ppo.yaml (1 seed): {cached['wall_s']:.1f} s in "
               f"all, compile (cache load) {cached['compile_s']:.2f} s, training "
               f"{cached['train_s']:.1f} s")

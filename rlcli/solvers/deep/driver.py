@@ -85,7 +85,7 @@ def check_actions(name: str, algorithm: DeepAlgorithm, model: Any, config: Any =
         return
     if kind == "box":
         fix = (" — or give input_levels: K, K evenly spaced values of each input"
-               if "input_levels" in getattr(config, "model_fields", {}) else "")
+               if "input_levels" in getattr(type(config), "model_fields", {}) else "")
         raise SpecError(Issue(("solver", "algorithm"), (
             f"{name} acts on discrete actions; '{model.kind}' has an input box{fix}; ppo, "
             "sac, td3 and ddpg act on a box")))
