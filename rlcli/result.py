@@ -167,6 +167,8 @@ class Result:
         elif isinstance(m, ContinuousModel):
             out.update(states=list(m.states), inputs=list(m.inputs), dt=m.dt,
                        parameters=m.params)
+        elif m.family == "simulator":  # a Gymnasium environment: its observation and inputs
+            out.update(states=list(m.states), inputs=list(m.inputs))  # type: ignore[attr-defined]
         out.update(s.extras)
         out.update(converged=s.converged, message=s.message)
         if s.stop_reason is not None:  # an anytime solver (a learner) stopped: why

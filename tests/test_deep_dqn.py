@@ -15,7 +15,7 @@ pytest.importorskip("jax")
 
 import rlcli
 from rlcli.errors import SpecError
-from rlcli.solvers.deep import dqn, replay, runtime
+from rlcli.solvers.deep import compiled, dqn, replay, runtime
 from rlcli.solvers.deep.settings import tuned
 
 jax, jnp, _ = runtime.modules("test")
@@ -84,10 +84,12 @@ def test_epsilon_schedule() -> None:
 def test_polyak_update() -> None:
     online = [(jnp.ones((2, 2)), jnp.full(2, 4.0))]
     target = [(jnp.zeros((2, 2)), jnp.zeros(2))]
-    soft = dqn.polyak(jax, online, target, 0.25)
+    soft = compiled.polyak(jax, 0.25, online, target)
     np.testing.assert_allclose(np.asarray(soft[0][0]), 0.25)
     np.testing.assert_allclose(np.asarray(soft[0][1]), 1.0)
-    assert dqn.polyak(jax, online, target, 1.0) is online
+    copied = compiled.polyak(jax, 1.0, online, target)[0]
+    np.testing.assert_array_equal(copied[0], online[0][0])
+    np.testing.assert_array_equal(copied[1], online[0][1])
 
 
 def test_tuned_defaults_fill_only_what_the_spec_leaves_out() -> None:
@@ -115,11 +117,11 @@ def test_tuned_defaults_fill_only_what_the_spec_leaves_out() -> None:
 def test_learning_rate_schedules() -> None:
     # linear to 0 over 4 updates: α_j = α₀(1 − j/4)
     np.testing.assert_allclose(
-        dqn.learning_rates({"kind": "linear", "start": 1.0, "end": 0.0}, 4),
+        compiled.step_sizes({"kind": "linear", "start": 1.0, "end": 0.0}, 4),
         [1.0, 0.75, 0.5, 0.25])
-    np.testing.assert_allclose(dqn.learning_rates(0.5, 3), [0.5, 0.5, 0.5])
+    np.testing.assert_allclose(compiled.step_sizes(0.5, 3), [0.5, 0.5, 0.5])
     config = dqn.Config(algorithm="dqn", learning_rate=2e-3)  # a number: a constant schedule
-    np.testing.assert_allclose(dqn.learning_rates(config.learning_rate, 2), [2e-3, 2e-3])
+    np.testing.assert_allclose(compiled.step_sizes(config.learning_rate, 2), [2e-3, 2e-3])
     with pytest.raises(ValueError, match="learning_rate"):
         dqn.Config(algorithm="dqn", learning_rate=0.0)
     with pytest.raises(ValueError, match="learning_rate"):

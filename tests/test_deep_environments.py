@@ -14,6 +14,7 @@ import pytest
 jax = pytest.importorskip("jax")
 
 import rlcli  # noqa: E402
+import rlcli.errors  # noqa: E402
 from rlcli import api  # noqa: E402
 from rlcli.solvers.deep.driver import environment  # noqa: E402
 
@@ -53,12 +54,85 @@ def test_the_finite_sampler_draws_the_rows_of_p(tmp_path: Path) -> None:
             assert np.all(np.abs(freq - p) <= 5 * np.sqrt(p * (1 - p) / draws) + 1e-12)
 
 
+def test_the_finite_sampler_on_frozen_lake_pads_rows_and_ends_at_terminals(
+        tmp_path: Path) -> None:
+    """Frozen Lake's rows have 1 to 3 successors (padded to 3) and terminal states: from each
+    live (state, input), 2·10^5 draws — including the largest float32 uniform below 1 — land
+    on P's successors with its frequencies (5 standard errors), a transition into a hole or
+    the goal terminates, and a start in a terminal state ends at once with reward 0."""
+    model = model_of(tmp_path, {"kind": "gridworld", "preset": "frozen_lake_4x4"},
+                     {"algorithm": "dqn", "steps": 10})
+    jnp = jax.numpy
+    env = environment(model, jax, None)
+    n, draws = model.n_states, 200_000
+    P = np.zeros((model.n_actions * n, n))
+    rows = np.repeat(np.arange(P.shape[0]), np.diff(model.P.indptr))
+    np.add.at(P, (rows, model.P.indices), model.P.data)
+    live = np.flatnonzero(~model.terminal)
+    rng = np.random.default_rng(1)
+    step = jax.jit(lambda s, a, w: env.step(s, a, s.x, w)[1])
+    for u in range(model.n_actions):
+        x = np.repeat(live.astype(float), draws)[:, None]
+        w = rng.random((len(x), 1), dtype=np.float32)
+        w[::draws] = np.nextafter(np.float32(1), np.float32(0))  # the edge draw
+        t = step(env.reset(x), jnp.full(len(x), u, jnp.int32), jnp.asarray(w))
+        nxt = np.asarray(t.next_obs).argmax(axis=1).reshape(len(live), draws)
+        ended = np.asarray(t.terminated).reshape(len(live), draws)
+        np.testing.assert_array_equal(ended, model.terminal[nxt])
+        for i, s in enumerate(live):
+            freq = np.bincount(nxt[i], minlength=n) / draws
+            p = P[u * n + s]
+            assert np.all(np.abs(freq - p) <= 5 * np.sqrt(p * (1 - p) / draws) + 1e-12)
+    hole = float(np.flatnonzero(model.terminal)[0])
+    t = step(env.reset(np.array([[hole]])), jnp.zeros(1, jnp.int32),
+             jnp.asarray([[0.5]], jnp.float32))
+    assert bool(t.terminated[0]) and float(t.reward[0]) == 0.0
+
+
 def test_a_box_cut_into_levels_offers_the_grid_of_inputs(tmp_path: Path) -> None:
     model = model_of(tmp_path, {"kind": "pendulum"},
                      {"algorithm": "dqn", "steps": 10, "input_levels": 5})
     env = environment(model, jax, type("Settings", (), {"input_levels": 5})())
     np.testing.assert_allclose(env.choices[:, 0], [-2.0, -1.0, 0.0, 1.0, 2.0])
     assert env.n_actions == 5
+
+
+def test_two_inputs_cut_into_levels_make_their_product(tmp_path: Path) -> None:
+    """K levels of each of m inputs: the K^m points of the grid, the first input slowest."""
+    from dataclasses import replace
+
+    pendulum = model_of(tmp_path, {"kind": "pendulum"}, {"algorithm": "sac", "steps": 10})
+    two = replace(pendulum, inputs=("a", "b"), input_low=np.array([-1.0, 0.0]),
+                  input_high=np.array([1.0, 2.0]))
+    grid = environment(two, jax, type("Settings", (), {"input_levels": 3})())
+    np.testing.assert_allclose(grid.choices, [[a, b] for a in (-1, 0, 1) for b in (0, 1, 2)])
+
+
+@pytest.mark.parametrize("problem, solver, key, message", [
+    ({"kind": "gridworld", "preset": "frozen_lake_4x4"}, {"algorithm": "dqn", "input_levels": 3},
+     "input_levels", "applies to a continuous system"),
+    ({"kind": "gridworld", "preset": "frozen_lake_4x4"},
+     {"algorithm": "dqn", "evaluation_episodes": 10}, "evaluation_episodes",
+     "scored exactly"),
+    ({"kind": "gymnasium", "id": "Pendulum-v1"}, {"algorithm": "dqn", "input_levels": 3},
+     "input_levels", "a Gymnasium environment's actions are its own"),
+    ({"kind": "gymnasium", "id": "CartPole-v1"}, {"algorithm": "dqn", "max_steps": 10},
+     "max_steps", "problem.max_steps"),
+    ({"kind": "cartpole"}, {"algorithm": "ppo", "log_std_init": -1.0}, "log_std_init",
+     "discrete"),
+    ({"kind": "pendulum"}, {"algorithm": "sac", "ent_coef": 0.1, "ent_coef_init": 0.5},
+     "", "ent_coef_init is the start of a tuned temperature"),
+])
+def test_a_key_that_would_be_ignored_is_refused(tmp_path: Path, problem: dict[str, Any],
+                                                solver: dict[str, Any], key: str,
+                                                message: str) -> None:
+    pytest.importorskip("gymnasium")
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(json.dumps({"problem": problem, "solver": solver}))
+    with pytest.raises(rlcli.errors.SpecError) as error:
+        api.prepare(api.load(str(spec)))
+    text = str(error.value)
+    assert f"solver.{key}" in text and message in text, text
 
 
 def test_ppo_learns_frozen_lake_with_a_network(tmp_path: Path) -> None:

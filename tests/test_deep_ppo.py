@@ -12,6 +12,7 @@ upright in every episode), met by every seed, not by the mean: measured, cart-po
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -234,6 +235,39 @@ def test_the_network_in_jax_gives_the_same_returns(
     assert numpy_runs.summary()["mean_return"] == data["evaluation"]["mean_return"]
 
 
+def test_the_compiled_environment_and_simulate_run_the_same_episodes(
+        cartpole_result: tuple[Path, Path, dict]) -> None:
+    """The trained network in the training loop's own environment (the system's step under
+    jax.numpy in float32, with its auto-reset and return bookkeeping) from the evaluation
+    episodes' starts, against the numpy rollout `rlcli simulate` runs (float64): the episode
+    lengths (= undiscounted returns, 1 a step) agree in ≥ 95 of the 100 episodes and their means
+    within 1% — float32 and float64 part only where a state grazes a termination threshold."""
+    from rlcli.solvers.deep.driver import environment
+
+    spec, _, data = cartpole_result
+    policy = network_from_json(data["network"])
+    model = api.prepare(api.load(str(spec))).model
+    jnp = jax.numpy
+    env = environment(model, jax, None)
+    layers = [(jnp.asarray(w, jnp.float32), jnp.asarray(b, jnp.float32))
+              for w, b in policy.layers]
+    starts = model.reset(evaluation_rng(0), 100)
+
+    def run(state: Any) -> Any:
+        def one(state: Any, _: Any) -> tuple[Any, Any]:
+            action = jnp.argmax(mlp(jnp, layers, env.observe(state.x), policy.activation), 1)
+            state, t = env.step(state, action, state.x, jnp.zeros((100, 0)))
+            return state, (t.done, t.episode_undiscounted)
+        return jax.lax.scan(one, state, None, length=model.max_steps)[1]
+
+    done, returns = (np.asarray(a) for a in jax.jit(run)(env.reset(starts)))
+    first = done.argmax(axis=0)  # each environment's first episode ends here
+    compiled_returns = returns[first, np.arange(100)]
+    numpy_runs = rollout(model, policy, 100, evaluation_rng(0))
+    assert (compiled_returns == numpy_runs.undiscounted).sum() >= 95
+    assert compiled_returns.mean() == pytest.approx(numpy_runs.undiscounted.mean(), rel=0.01)
+
+
 def test_the_same_seed_trains_the_same_network(tmp_path: Path,
                                                cartpole_result: tuple[Path, Path, dict]) -> None:
     spec, _, data = cartpole_result
@@ -300,7 +334,24 @@ def test_seeds_in_worker_processes_train_what_one_process_trains(tmp_path: Path)
     done = cli("solve", str(spec), "--json")
     assert done.returncode == 0, done.stderr
     forked = json.loads(done.stdout)
+    assert forked["timing"]["processes"] == min(2, os.cpu_count() or 1)
     here = json.loads(rlcli.solve(str(spec)).to_json())
+    assert here["timing"]["processes"] == 1
     assert forked["network"] == here["network"]
     assert [r["evaluation_return"] for r in forked["seeds"]["runs"]] == \
         [r["evaluation_return"] for r in here["seeds"]["runs"]]
+
+
+def test_a_time_limit_stops_training_with_the_network_so_far(tmp_path: Path) -> None:
+    """The compiled loop runs in chunks and polls the stop signal between them: a time limit
+    ends the training early (exit code 3 from the command line), with the network trained so
+    far scored and written."""
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(json.dumps({"problem": {"kind": "pendulum"},
+                                "solver": {"algorithm": "ppo", "steps": 2_000_000}}))
+    out = tmp_path / "result.json"
+    done = cli("solve", str(spec), "--time-limit", "3", "--output", str(out), "--quiet")
+    assert done.returncode == 3, done.stderr
+    result = json.loads(out.read_text())
+    assert result["stop_reason"] == "time_limit" and result["converged"] is False
+    assert 0 < result["steps"] < 2_000_000 and result["evaluation"]["episodes"] == 100

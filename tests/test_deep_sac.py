@@ -14,7 +14,8 @@ pytest.importorskip("jax")
 
 import rlcli
 from rlcli.solvers.deep import runtime
-from rlcli.solvers.deep.offpolicy import polyak, schedule
+from rlcli.solvers.deep.compiled import polyak
+from rlcli.solvers.deep.offpolicy import schedule
 from rlcli.solvers.deep.sac import (
     log_one_minus_tanh_squared,
     squashed_log_prob,

@@ -151,8 +151,14 @@ def _network_policy(data: Any, system: System) -> Controller:
         policy = network_from_json(data)
     except (KeyError, TypeError, ValueError) as exc:
         raise _refuse(f"its network is not readable ({exc})") from None
-    periodic = system.periodic if isinstance(system, ContinuousModel) else None
-    if periodic is not None and tuple(periodic) != policy.periodic:
+    if policy.one_hot:
+        raise _refuse("its network was trained on a finite MDP's states")
+    periodic = (tuple(system.periodic) if isinstance(system, ContinuousModel)
+                else (False,) * len(system.states))
+    if len(policy.periodic) != len(periodic):
+        raise _refuse(f"its network observes {len(policy.periodic)} states, this system has "
+                      f"{len(periodic)}")
+    if policy.periodic != periodic:
         raise _refuse("its network observes other angles than this system has")
     return policy
 

@@ -1,6 +1,8 @@
-"""A deep learner's result on a continuous system: the run, the trained policy's episodes beside
-the references', the learning curve with the references as lines, the losses, and for a
-two-state system (the pendulum, the mountain car) the policy's phase portrait."""
+"""A deep learner's result. On a system (continuous, or a Gymnasium simulator): the run, the
+trained policy's episodes beside the references', the learning curve with the references as
+lines, the losses, and for a two-state system (the pendulum, the mountain car) the policy's
+phase portrait. On a finite MDP: its values and greedy policy as any finite result, scored
+exactly, with the curve and the losses."""
 
 from __future__ import annotations
 

@@ -1,11 +1,13 @@
 """Pieces every compiled training loop uses: networks initialized in numpy and moved into JAX,
-the optimizer, the curve a loop logs, and running a loop with its compile and run timed."""
+the optimizer, the Polyak step, step-size schedules, the curve a loop logs, and running a loop
+— compiled once, run in chunks so that a stop (Ctrl-C, ``--time-limit``) is seen between them —
+with its compile and run timed."""
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -32,7 +34,10 @@ def optimizer(optax: Any, learning_rate: Any, max_grad_norm: float | None) -> An
         optax.clip_by_global_norm(max_grad_norm), adam)
 
 
-def episode_log(jnp: Any, t: Transition) -> dict[str, Any]:
+LOG_POINTS = 100  # learning-curve points a run logs (at most)
+
+
+def episode_log(t: Transition) -> dict[str, Any]:
     """Sums over a span of transitions that the curve is made of: episodes finished, and their
     discounted and plain returns."""
     return {"episodes": t.done.sum(), "returns": t.episode_return.sum(),
@@ -47,11 +52,75 @@ def curve_of(log: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
                 np.where(n > 0, np.asarray(log["undiscounted"], float) / n, np.nan))
 
 
-def timed(jax: Any, fn: Callable[..., Any], *args: Any) -> tuple[Any, float, float]:
-    """``jax.jit(fn)(*args)`` with its compilation (or cache load) and its run timed apart."""
+class Runtime(NamedTuple):
+    """What a training function runs with: JAX, jax.numpy, optax, and the stop signal's poll
+    (the reason to stop, or None)."""
+
+    jax: Any
+    jnp: Any
+    optax: Any
+    stop: Callable[[], str | None]
+
+
+class Run(NamedTuple):
+    """A finished (or stopped) loop: the final carry, the log per scanned step (those run),
+    the compile and run seconds, and why it stopped early (None: it ran to the end)."""
+
+    carry: Any
+    log: Any
+    compile_s: float
+    train_s: float
+    stopped: str | None
+
+
+MAX_CHUNKS = 20  # a stop is seen within about 1/20 of the budget
+
+
+def chunks(length: int) -> int:
+    """How many equal chunks a loop of ``length`` steps runs in: the largest divisor of
+    ``length`` up to MAX_CHUNKS (equal chunks compile once)."""
+    return next(d for d in range(min(length, MAX_CHUNKS), 0, -1) if length % d == 0)
+
+
+def train_loop(rt: Runtime, body: Callable[[Any, Any], tuple[Any, Any]], carry: Any,
+               xs: Any) -> Run:
+    """``lax.scan(body, carry, xs)`` over the leading axis of ``xs``: one compiled function
+    (the scan over a chunk), called chunk by chunk with the carry passed on, polling the stop
+    signal after each; the log of the chunks that ran, concatenated."""
+    jax = rt.jax
+    length = len(jax.tree_util.tree_leaves(xs)[0])
+    size = length // chunks(length)
+    pieces = [jax.tree_util.tree_map(lambda a, i=i: a[i:i + size], xs)
+              for i in range(0, length, size)]
     started = time.perf_counter()
-    compiled = jax.jit(fn).lower(*args).compile()
+    step = jax.jit(lambda c, x: jax.lax.scan(body, c, x)).lower(carry, pieces[0]).compile()
     compile_s = time.perf_counter() - started
     started = time.perf_counter()
-    out = jax.block_until_ready(compiled(*args))
-    return out, compile_s, time.perf_counter() - started
+    logs, stopped = [], None
+    for piece in pieces:
+        carry, log = jax.block_until_ready(step(carry, piece))
+        logs.append(log)
+        stopped = rt.stop()
+        if stopped is not None:
+            break
+    log = jax.tree_util.tree_map(lambda *a: np.concatenate([np.asarray(x) for x in a]), *logs)
+    return Run(carry, log, compile_s, time.perf_counter() - started, stopped)
+
+
+def polyak(jax: Any, tau: float, online: Any, target: Any) -> Any:
+    """The target's step toward the online parameters, φ⁻ ← τφ + (1 − τ)φ⁻ (τ = 1: a copy)."""
+    return jax.tree_util.tree_map(lambda o, t: tau * o + (1.0 - tau) * t, online, target)
+
+
+def step_sizes(rate: Any, updates: int) -> np.ndarray:
+    """α at each of a run's ``updates``: a schedule over them (a number is a constant; a tuned
+    table's dict is a linear or exponential schedule)."""
+    from ... import schedules
+
+    count = max(updates, 1)
+    if isinstance(rate, dict):
+        rate = (schedules.LinearSchedule.model_validate(rate) if rate.get("kind") == "linear"
+                else schedules.ExponentialSchedule.model_validate(rate))
+    if isinstance(rate, int | float):
+        return np.full(count, float(rate), np.float32)
+    return np.array([schedules.value(rate, k, updates) for k in range(count)], np.float32)

@@ -19,6 +19,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from . import compiled
 from .deterministic import DeterministicConfig, Variant
 from .deterministic import train as train_deterministic
 from .driver import DeepAlgorithm, Trained, deep_learner
@@ -40,8 +41,8 @@ TUNED: dict[str, dict[str, Any]] = {kind: dict(values) for kind, values in TD3_T
 
 
 def train(env: AnyEnvironment, config: Config, rng: np.random.Generator,
-          jax_modules: Any) -> Trained:
-    return train_deterministic(env, config, rng, jax_modules, VARIANT)
+          rt: compiled.Runtime) -> Trained:
+    return train_deterministic(env, config, rng, rt, VARIANT)
 
 
 ENTRY = deep_learner(

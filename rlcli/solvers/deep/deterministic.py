@@ -33,9 +33,10 @@ from pydantic import Field
 from ...networks import mlp
 from ...spec import Real
 from . import compiled
+from .compiled import polyak
 from .driver import Trained
 from .environment import AnyEnvironment
-from .offpolicy import Agent, OffPolicyConfig, critic_input, polyak, run
+from .offpolicy import Agent, OffPolicyConfig, critic_input, run
 from .settings import Network, Positive
 
 ACTOR_GAIN = 0.01  # the actor's output layer starts near μ = 0
@@ -142,6 +143,5 @@ def make_agent(env: AnyEnvironment, config: DeterministicConfig, rng: np.random.
 
 
 def train(env: AnyEnvironment, config: DeterministicConfig, rng: np.random.Generator,
-          jax_modules: Any, variant: Variant) -> Trained:
-    return run(env, config, rng, jax_modules, make_agent(env, config, rng, jax_modules,
-                                                         variant))[0]
+          rt: compiled.Runtime, variant: Variant) -> Trained:
+    return run(env, config, rng, rt, make_agent(env, config, rng, rt[:3], variant))[0]

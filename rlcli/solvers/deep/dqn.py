@@ -47,6 +47,7 @@ seeded numpy Generator (initial weights, the environment's starts and noise, one
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable
 from typing import Annotated, Any, Literal
 
 import numpy as np
@@ -60,7 +61,6 @@ from .driver import DeepAlgorithm, Trained, deep_learner
 from .environment import AnyEnvironment
 from .settings import DeepConfig, Network, Positive
 
-LOG_POINTS = 100  # learning-curve points per run (rounds grouped into at most this many)
 Probability = Annotated[Real, Field(ge=0.0, le=1.0)]
 
 
@@ -73,7 +73,8 @@ class Config(DeepConfig):
     learning_rate: schedules.Schedule = Field(  # type: ignore[assignment]
         schedules.ConstantSchedule(kind="constant", value=1e-4),
         description="Adam's step size: a number, or a schedule over the updates (e.g. "
-                    "{kind: linear, start: 1e-3, end: 0}: annealed to 0 at the last update).")
+                    "{kind: linear, start: 1e-3, end: 0}: start·(1 − j/J) at update j of "
+                    "J).")
     max_grad_norm: Positive | None = Field(
         10.0, description="Clip each update's gradient to this global norm (SB3's 10).")
     buffer_size: Annotated[int, Field(ge=1, le=10**7, strict=True)] = Field(
@@ -173,17 +174,6 @@ TUNED: dict[str, dict[str, Any]] = {
 }
 
 
-def learning_rates(rate: Any, updates: int) -> np.ndarray:
-    """α at each of the run's ``updates`` (a number is a constant; a table's dict a schedule)."""
-    if isinstance(rate, dict):
-        rate = schedules.LinearSchedule.model_validate(rate) if rate.get("kind") == "linear" \
-            else schedules.ExponentialSchedule.model_validate(rate)
-    if isinstance(rate, int | float):
-        return np.full(max(updates, 1), float(rate), np.float32)
-    return np.array([schedules.value(rate, k, updates) for k in range(max(updates, 1))],
-                    np.float32)
-
-
 def learning_rounds(rounds: int, per_round: int, learning_starts: int) -> int:
     """Rounds that end with updates: those after which more than ``learning_starts``
     transitions have been collected."""
@@ -227,21 +217,16 @@ def q_taken(xp: Any, values: Any, action: Any) -> Any:
 
 
 def dqn_loss(xp: Any, layers: Any, target: Any, batch: replay.Replay, gamma: float,
-             double: bool, kind: str, activation: str) -> Any:
-    """The minibatch loss of (3.126) (or its Huber and double-target variants) at ``layers``.
-    Its gradient in ``train`` treats y as fixed (computed apart, outside the derivative)."""
-    y = td_target(xp, mlp(xp, layers, batch.next_obs, activation),
-                  mlp(xp, target, batch.next_obs, activation), batch.reward,
-                  batch.terminated, gamma, double)
+             double: bool, kind: str, activation: str,
+             fixed: Callable[[Any], Any] = lambda y: y) -> Any:
+    """The minibatch loss of (3.126) (or its Huber and double-target variants) at ``layers``;
+    ``fixed`` (``jax.lax.stop_gradient`` in training) holds the target y fixed under the
+    derivative, as the semi-gradient of (3.126) does."""
+    y = fixed(td_target(xp, mlp(xp, layers, batch.next_obs, activation),
+                        mlp(xp, target, batch.next_obs, activation), batch.reward,
+                        batch.terminated, gamma, double))
     return regression_loss(xp, q_taken(xp, mlp(xp, layers, batch.obs, activation),
                                        batch.action), y, kind)
-
-
-def polyak(jax: Any, online: Any, target: Any, tau: float) -> Any:
-    """φ⁻ ← τφ + (1 − τ)φ⁻ (τ = 1: a copy)."""
-    if tau >= 1.0:
-        return online
-    return jax.tree.map(lambda o, t: tau * o + (1.0 - tau) * t, online, target)
 
 
 def initial_network(rng: np.random.Generator, jnp: Any, sizes: list[int]) -> Any:
@@ -259,8 +244,8 @@ def initial_network(rng: np.random.Generator, jnp: Any, sizes: list[int]) -> Any
 
 
 def train(env: AnyEnvironment, config: Config, rng: np.random.Generator,
-          jax_modules: Any) -> Trained:
-    jax, jnp, optax = jax_modules
+          rt: compiled.Runtime) -> Trained:
+    jax, jnp, optax = rt.jax, rt.jnp, rt.optax
     lax = jax.lax
     model = env.model
     envs, every = config.envs, config.train_frequency
@@ -277,10 +262,10 @@ def train(env: AnyEnvironment, config: Config, rng: np.random.Generator,
     params = initial_network(rng, jnp, [env.n_features, *config.network.hidden, k])
     x0 = env.starts(rng, envs).astype(np.float32)
     draws = env.draws(rng, rounds * every, envs)
-    starts = jnp.asarray(draws.starts.reshape(rounds, every, envs, -1))
-    noise = jnp.asarray(draws.noise.reshape(rounds, every, envs, -1))
+    starts = draws.starts.reshape(rounds, every, envs, -1)
+    noise = draws.noise.reshape(rounds, every, envs, -1)
     key = jax.random.PRNGKey(int(rng.integers(0, 2**31 - 1)))
-    rates = jnp.asarray(learning_rates(
+    rates = jnp.asarray(compiled.step_sizes(
         config.learning_rate,
         learning_rounds(rounds, per_round, learning_starts) * config.gradient_steps))
     opt = compiled.optimizer(
@@ -304,20 +289,15 @@ def train(env: AnyEnvironment, config: Config, rng: np.random.Generator,
         buffer = replay.add(jnp, buffer, transition)
         calls = calls + 1
         target = lax.cond(calls % target_every == 0,
-                          lambda: polyak(jax, layers, target, config.tau), lambda: target)
-        return (layers, target, buffer, state, calls, key), compiled.episode_log(jnp, transition)
+                          lambda: compiled.polyak(jax, config.tau, layers, target), lambda: target)
+        return (layers, target, buffer, state, calls, key), compiled.episode_log(transition)
 
     def update(carry: Any, key: Any) -> Any:
         layers, opt_state, target, buffer = carry
         batch = replay.sample(jax, buffer, key, config.batch_size)
-        y = td_target(jnp, q(layers, batch.next_obs), q(target, batch.next_obs), batch.reward,
-                      batch.terminated, gamma, config.double)
-
-        def objective(p: Any) -> Any:
-            return regression_loss(jnp, q_taken(jnp, q(p, batch.obs), batch.action), y,
-                                   config.loss)
-
-        loss, grads = jax.value_and_grad(objective)(layers)
+        loss, grads = jax.value_and_grad(
+            lambda p: dqn_loss(jnp, p, target, batch, gamma, config.double, config.loss,
+                               activation, jax.lax.stop_gradient))(layers)
         updates, opt_state = opt.update(grads, opt_state, layers)
         return (optax.apply_updates(layers, updates), opt_state, target, buffer), loss
 
@@ -340,28 +320,24 @@ def train(env: AnyEnvironment, config: Config, rng: np.random.Generator,
         sums = {name: v.sum() for name, v in log.items()}
         return (layers, opt_state, target, buffer, state, calls, key), {**sums, "loss": loss}
 
-    def run(layers: Any, key: Any, x0: Any, starts: Any, noise: Any) -> Any:
-        buffer = replay.empty(jnp, capacity, env.n_features, (), jnp.int32)
-        carry = (layers, opt.init(layers), layers, buffer, env.reset(x0), jnp.int32(0), key)
-        carry, log = lax.scan(round_, carry, (starts, noise))
-        return carry[0], log
-
-    (layers, log), compile_s, train_s = compiled.timed(jax, run, params, key, jnp.asarray(x0),
-                                                        starts, noise)
-    log = {name: np.asarray(v, float) for name, v in log.items()}
-    steps, grouped, losses = _grouped(log, rounds, per_round)
+    buffer = replay.empty(jnp, capacity, env.n_features, (), jnp.int32)
+    run = compiled.train_loop(rt, round_, (params, opt.init(params), params, buffer,
+                                           env.reset(x0), jnp.int32(0), key), (starts, noise))
+    layers = run.carry[0]
+    log = {name: np.asarray(v, float) for name, v in run.log.items()}
+    steps, grouped, losses = _grouped(log, len(log["loss"]), per_round)
     returns, undiscounted = compiled.curve_of(grouped)
     policy = env.policy("q", compiled.to_numpy(layers), activation)
     updates = int(np.isfinite(log["loss"]).sum()) * config.gradient_steps
-    return Trained(policy, steps, returns, undiscounted, {"q_loss": losses}, compile_s, train_s,
-                   {"updates": updates})
+    return Trained(policy, steps, returns, undiscounted, {"q_loss": losses}, run.compile_s,
+                   run.train_s, {"updates": updates}, run.stopped)
 
 
 def _grouped(log: dict[str, np.ndarray], rounds: int,
              per_round: int) -> tuple[np.ndarray, dict[str, np.ndarray], np.ndarray]:
-    """The per-round sums and losses merged into at most LOG_POINTS points: the transitions
-    at each point's end, the sums over its rounds, the mean loss of its rounds that learned."""
-    size = -(-rounds // LOG_POINTS)
+    """The per-round sums and losses merged into at most LOG_POINTS points: the transitions at
+    each point's end, the sums over its rounds, the mean loss of its rounds that learned."""
+    size = -(-rounds // compiled.LOG_POINTS)
     ends = np.minimum(np.arange(size, rounds + size, size), rounds)
     begins = ends - np.diff(ends, prepend=0)
     sums = {name: np.array([log[name][b:e].sum() for b, e in zip(begins, ends, strict=True)])

@@ -17,19 +17,19 @@ import os
 import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
 from ...continuous import ContinuousModel, rollout
 from ...defaults import MAX_STEPS
-from ...errors import Issue, SpecError
+from ...errors import Issue, SolverError, SpecError
 from ...models import FiniteMDP
 from ...networks import NetworkPolicy
 from .. import measures
 from ..base import INFINITE, Solution, SolverEntry, Task
-from . import runtime
+from . import compiled, runtime
 from .environment import (
     AnyEnvironment,
     Environment,
@@ -54,9 +54,10 @@ class Trained:
     compile_s: float
     train_s: float
     extras: dict[str, Any] = field(default_factory=dict)
+    stopped: str | None = None  # why training stopped before its budget (None: it did not)
 
 
-Train = Callable[[AnyEnvironment, Any, np.random.Generator, Any], Trained]
+Train = Callable[[AnyEnvironment, Any, np.random.Generator, compiled.Runtime], Trained]
 
 
 @dataclass(frozen=True)
@@ -69,13 +70,31 @@ class DeepAlgorithm:
     tuned: dict[str, dict[str, Any]] = field(default_factory=dict)
 
 
+# Keys that set up how a learner acts on, or is scored on, a system; a finite MDP has no use
+# for them (its inputs are discrete, and it is scored exactly, not on episodes).
+SYSTEM_KEYS = ("input_levels", "evaluation_episodes")
+
+
 def check_actions(name: str, algorithm: DeepAlgorithm, model: Any, config: Any = None) -> None:
-    """What the learner needs of the model: a continuous system or a finite MDP whose inputs
-    it can act on (a learner of discrete actions acts on a box through ``input_levels``)."""
+    """What the learner needs of the model: a continuous system, a Gymnasium simulator or a
+    finite MDP whose inputs it can act on (a learner of discrete actions acts on a system's
+    box through ``input_levels``), and settings that apply to it."""
+    given: set[str] = getattr(config, "model_fields_set", set())
     if isinstance(model, FiniteMDP):
+        for key in (k for k in SYSTEM_KEYS if k in given):
+            raise SpecError(Issue(("solver", key), (
+                f"{key} applies to a continuous system; a finite MDP's inputs are discrete and "
+                "its learner is scored exactly"), key=True))
         _check_finite(name, algorithm, model)
         return
+    if "max_steps" in given:
+        raise SpecError(Issue(("solver", "max_steps"), (
+            "a system's time limit is its own: problem.max_steps"), key=True))
     levels = getattr(config, "input_levels", None)
+    if levels is not None and not isinstance(model, ContinuousModel):
+        raise SpecError(Issue(("solver", "input_levels"), (
+            "input_levels cuts the input box of a system rlcli steps itself; a Gymnasium "
+            "environment's actions are its own"), key=True))
     if levels is not None and model.discrete:
         raise SpecError(Issue(("solver", "input_levels"), (
             f"'{model.kind}' has discrete actions already; input_levels discretizes an input "
@@ -85,7 +104,8 @@ def check_actions(name: str, algorithm: DeepAlgorithm, model: Any, config: Any =
         return
     if kind == "box":
         fix = (" — or give input_levels: K, K evenly spaced values of each input"
-               if "input_levels" in getattr(type(config), "model_fields", {}) else "")
+               if isinstance(model, ContinuousModel)
+               and "input_levels" in getattr(type(config), "model_fields", {}) else "")
         raise SpecError(Issue(("solver", "algorithm"), (
             f"{name} acts on discrete actions; '{model.kind}' has an input box{fix}; ppo, "
             "sac, td3 and ddpg act on a box")))
@@ -131,20 +151,31 @@ def solve(name: str, algorithm: DeepAlgorithm, model: Any, config: Any,
     check_actions(name, algorithm, model, config)
     config = tuned(config, algorithm.tuned, model)
     if isinstance(model, FiniteMDP):
-        reference = measures.exact_reference(model, np.random.default_rng(0), None)
+        reference = measures.exact_reference(model, task.rng, None)
         generators = task.rng.spawn(config.seeds)
-        runs = train_seeds(name, algorithm, model, config, generators, task)
-        return _finite_solution(model, runs, generators, reference)
+        runs, processes = train_seeds(name, algorithm, model, config, generators, task)
+        return _stopped(_finite_solution(model, runs, generators, reference), runs, processes)
     evaluation_stream = copy.deepcopy(task.rng)  # the same episodes for every seed
     generators = task.rng.spawn(config.seeds)
-    runs = train_seeds(name, algorithm, model, config, generators, task)
+    runs, processes = train_seeds(name, algorithm, model, config, generators, task)
     summaries = [rollout(model, trained.policy, config.evaluation_episodes,
                          task.rng if i == 0 else copy.deepcopy(evaluation_stream)).summary()
                  for i, (trained, _) in enumerate(runs)]
     solution = _solution(name, model, config, runs, summaries, generators)
     solution.extras["references"] = references(model, evaluation_stream,
                                                config.evaluation_episodes)
-    return solution
+    return _stopped(solution, runs, processes)
+
+
+def _stopped(solution: Solution, runs: list[tuple[Trained, float]], processes: int) -> Solution:
+    """The solution with how many processes trained it, and, where a stop cut the training
+    short (an interrupt, the time limit), why: the networks trained so far are the answer."""
+    solution.extras["timing"]["processes"] = processes
+    reason = next((t.stopped for t, _ in runs if t.stopped is not None), None)
+    if reason is None:
+        return solution
+    return replace(solution, converged=False, stop_reason=reason,
+                   message=f"stopped ({reason.replace('_', ' ')}): {solution.message}")
 
 
 def _finite_solution(model: FiniteMDP, runs: list[tuple[Trained, float]],
@@ -157,7 +188,7 @@ def _finite_solution(model: FiniteMDP, runs: list[tuple[Trained, float]],
 
     optimal = float(model.initial @ reference.values)
     scored, seeds = [], []
-    for i, (g, (trained, _)) in enumerate(zip(generators, runs, strict=True)):
+    for i, (g, (trained, _)) in enumerate(zip(generators[:len(runs)], runs, strict=True)):
         out = trained.policy.output(np.arange(model.n_states, dtype=float)[:, None]).T
         got = control_measures(model, np.where(model.available, out, -np.inf), reference)
         scored.append((out, got))
@@ -165,32 +196,32 @@ def _finite_solution(model: FiniteMDP, runs: list[tuple[Trained, float]],
                       "optimality_ratio": measures.ratio(got["policy_value"], optimal),
                       "optimal_fraction": got["optimal_fraction"],
                       "compile_s": trained.compile_s, "train_s": trained.train_s})
-    (out, best), (first, _) = scored[0], runs[0]
+    (out, seed0), (first, _) = scored[0], runs[0]
     q_head = first.policy.head == "q"
-    value = best["policy_value"]
+    value = seed0["policy_value"]
     extras: dict[str, Any] = {
         **_shared_extras([t for t, _ in runs], first),
         "optimal_value": optimal, "policy_value": value,
         "optimality_ratio": measures.ratio(value, optimal),
-        "optimal_fraction": best["optimal_fraction"],
+        "optimal_fraction": seed0["optimal_fraction"],
         "seeds": {"count": len(runs),
                   **{k: measures.spread([r[k] for r in seeds])
                      for k in ("policy_value", "optimality_ratio", "optimal_fraction")},
                   "runs": seeds},
     }
     if q_head:
-        extras["q_error"] = best["q_error"]
+        extras["q_error"] = seed0["q_error"]
     shown = "never terminates from p(x0)" if value is None else f"{value:.6g}"
     message = (f"{extras['steps']:,} steps: the network's greedy policy is worth {shown} vs V* "
-               f"{optimal:.6g} at p(x0) (exactly); optimal in {best['optimal_fraction']:.0%} "
+               f"{optimal:.6g} at p(x0) (exactly); optimal in {seed0['optimal_fraction']:.0%} "
                "of reachable states")
     from ..evaluation import policy_values
 
-    V = np.nan_to_num(policy_values(model, measures.one_hot(best["policy"], model.n_actions)))
+    V = np.nan_to_num(policy_values(model, measures.one_hot(seed0["policy"], model.n_actions)))
     gap = np.inf if value is None else optimal - value
     return Solution(values=np.where(model.terminal, 0.0, V),
                     q_values=np.where(model.available, out, -np.inf) if q_head else None,
-                    policy=best["policy"], converged=True, iterations=len(first.steps),
+                    policy=seed0["policy"], converged=True, iterations=len(first.steps),
                     error_bound=float(gap), extras=extras, message=message)
 
 
@@ -208,9 +239,9 @@ def references(model: Any, stream: np.random.Generator, episodes: int) -> dict[s
         return {}
     try:
         lin, lq_model = design(model, LocalLQR.model_validate({"algorithm": "local_lqr"}))
-    except SpecError:  # no LQR design at this point (the cost gives no weights, …)
+        _, K, _ = lq_kernels.dare(lq_model)
+    except (SpecError, SolverError):  # no LQR design here (the cost gives no weights, …)
         return {}
-    _, K, _ = lq_kernels.dare(lq_model)
     runs = rollout(model, linear_controller(model, K, lin.x, lin.u), episodes,
                    copy.deepcopy(stream))
     return {"local_lqr": runs.summary()}
@@ -218,23 +249,36 @@ def references(model: Any, stream: np.random.Generator, episodes: int) -> dict[s
 
 def train_seeds(name: str, algorithm: DeepAlgorithm, model: Any, config: Any,
                 generators: list[np.random.Generator],
-                task: Task) -> list[tuple[Trained, float]]:
-    """Each seed's training, with its wall time. Several seeds run in one process per core
-    (measured in the issue: on CPU a vmap over seeds saves little, and XLA's threads in one
-    process do not speed a small network up; one process per core did), forked before JAX is
-    imported so that each worker brings up its own; otherwise one after another."""
+                task: Task) -> tuple[list[tuple[Trained, float]], int]:
+    """Each seed's training with its wall time, and how many processes trained them. Several
+    seeds run in one process per core (measured in the issue: on CPU a vmap over seeds saves
+    little, and XLA's threads in one process do not speed a small network up; one process per
+    core did), forked before JAX is imported so that each worker brings up its own; otherwise
+    one after another. A stop (Ctrl-C, the time limit) ends a training at its next chunk and
+    the seeds not yet begun in this process."""
     workers = min(len(generators), os.cpu_count() or 1)
     if workers > 1 and "jax" not in sys.modules and _can_fork():
-        return _forked(name, algorithm, model, config, generators, workers)
-    jax = runtime.modules(name)
-    env = environment(model, jax[0], config)
-    runs = []
+        return _forked(name, algorithm, model, config, generators, workers, task), workers
+    rt = compiled.Runtime(*runtime.modules(name), task.stop.reason)
+    env = environment(model, rt.jax, config)
+    runs: list[tuple[Trained, float]] = []
     for i, rng in enumerate(generators):
         started = time.perf_counter()
-        runs.append((algorithm.train(env, config, rng, jax), time.perf_counter() - started))
+        runs.append((_train(algorithm, env, config, rng, rt), time.perf_counter() - started))
         if task.progress is not None:
             task.progress(i + 1, float("nan"))
-    return runs
+        if task.stop.reason() is not None:
+            break
+    return runs, 1
+
+
+def _train(algorithm: DeepAlgorithm, env: AnyEnvironment, config: Any,
+           rng: np.random.Generator, rt: compiled.Runtime) -> Trained:
+    try:
+        return algorithm.train(env, config, rng, rt)
+    finally:
+        if isinstance(env, SimulatorEnvironment):
+            env.close()
 
 
 def _can_fork() -> bool:
@@ -247,8 +291,11 @@ _JOB: dict[str, Any] = {}  # what forked workers inherit: the job, not pickled
 
 
 def _forked(name: str, algorithm: DeepAlgorithm, model: Any, config: Any,
-            generators: list[np.random.Generator], workers: int) -> list[tuple[Trained, float]]:
-    _JOB.update(name=name, algorithm=algorithm, model=model, config=config)
+            generators: list[np.random.Generator], workers: int,
+            task: Task) -> list[tuple[Trained, float]]:
+    # A worker inherits the stop signal too: rlcli's SIGINT handler, forked with it, sets the
+    # worker's copy, and the time limit's deadline is on the same clock.
+    _JOB.update(name=name, algorithm=algorithm, model=model, config=config, stop=task.stop)
     try:
         context = multiprocessing.get_context("fork")
         with context.Pool(workers, initializer=_one_thread) as pool:
@@ -265,9 +312,9 @@ def _one_thread() -> None:
 
 def _train_one(rng: np.random.Generator) -> tuple[Trained, float]:
     started = time.perf_counter()
-    jax = runtime.modules(_JOB["name"])
-    env = environment(_JOB["model"], jax[0], _JOB["config"])
-    trained = _JOB["algorithm"].train(env, _JOB["config"], rng, jax)
+    rt = compiled.Runtime(*runtime.modules(_JOB["name"]), _JOB["stop"].reason)
+    env = environment(_JOB["model"], rt.jax, _JOB["config"])
+    trained = _train(_JOB["algorithm"], env, _JOB["config"], rng, rt)
     return trained, time.perf_counter() - started
 
 
@@ -280,7 +327,7 @@ def _solution(name: str, model: ContinuousModel, config: Any,
               "undiscounted_return": s["mean_undiscounted_return"],
               "success_fraction": s["success_fraction"], "compile_s": t.compile_s,
               "train_s": t.train_s}
-             for i, (g, (t, _), s) in enumerate(zip(generators, runs, summaries, strict=True))]
+             for i, (g, (t, _), s) in enumerate(zip(generators[:len(runs)], runs, summaries, strict=True))]
     extras: dict[str, Any] = {
         "evaluation": evaluation,
         **_shared_extras([t for t, _ in runs], first),
@@ -296,13 +343,14 @@ def _solution(name: str, model: ContinuousModel, config: Any,
 
 
 def _shared_extras(runs: list[Trained], first: Trained) -> dict[str, Any]:
-    """The fields of every deep result: the network, the curve, the losses, the timings."""
+    """The fields of every deep result: seed 0's network, losses and timings (the seeds' own
+    are in ``seeds.runs``), the curve over the seeds."""
     steps = int(first.steps[-1]) if len(first.steps) else 0
-    train_s = float(np.median([t.train_s for t in runs]))
     return {"network": first.policy.to_json(), "learning_curve": learning_curve(runs),
             "losses": {k: _rows(v) for k, v in first.losses.items()}, "steps": steps,
             "timing": {"compile_s": first.compile_s, "train_s": first.train_s,
-                       "steps_per_second": steps / train_s if train_s > 0 else None},
+                       "steps_per_second": steps / first.train_s if first.train_s > 0
+                       else None},
             **first.extras}
 
 
@@ -373,9 +421,6 @@ def deep_learner(name: str, config: type, algorithm: DeepAlgorithm, summary: str
 
     def check(model: Any, settings: Any, directory: Any = None) -> None:
         check_actions(name, algorithm, model, settings)
-        if isinstance(model, ContinuousModel) and "max_steps" in settings.model_fields_set:
-            raise SpecError(Issue(("solver", "max_steps"), (
-                "a system's time limit is its own: problem.max_steps"), key=True))
 
     families = {"continuous", "simulator"} | ({"finite"} if "discrete" in algorithm.actions
                                               else set())

@@ -19,7 +19,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from ...continuous import ContinuousModel, Ops
-from ...models import FiniteMDP
+from ...models import FiniteMDP, ensure_fits
 from ...networks import Layers, NetworkPolicy, feature_count, features
 
 Array = Any
@@ -93,12 +93,15 @@ class Environment:
         return features(self.jnp, x, self.model.periodic)
 
     def draws(self, rng: np.random.Generator, steps: int, envs: int) -> Draws:
-        """Exact draws of p(x0) and of the noise, float32 as the loop computes."""
-        n = self.model.n_states
-        starts = self.model.reset(rng, steps * envs).reshape(steps, envs, n)
-        noise = (np.zeros((steps, envs, n)) if self.model.noise is None else
-                 self.model.noise.draw(rng, steps * envs, n).reshape(steps, envs, n))
-        return Draws(starts.astype(np.float32), noise.astype(np.float32))
+        """Exact draws of p(x0) and of the noise (none: a zero-width array), float32 as the
+        loop computes; refused, before drawing, where they would not fit in memory."""
+        n, count = self.model.n_states, steps * envs
+        noisy = self.model.noise is not None
+        ensure_fits(count * n * 12 * (1 + noisy), "the environment's draws for this budget")
+        starts = self.model.reset(rng, count).astype(np.float32).reshape(steps, envs, n)
+        noise = (self.model.noise.draw(rng, count, n).astype(np.float32).reshape(steps, envs, n)
+                 if self.model.noise is not None else np.zeros((steps, envs, 0), np.float32))
+        return Draws(starts, noise)
 
     def input_box(self) -> tuple[np.ndarray, np.ndarray]:
         """The inputs' bounds (low, high), (m,) each."""
@@ -147,18 +150,24 @@ def _reset(jnp: Any, starts: np.ndarray) -> EnvState:
 def _advance(env: Any, state: EnvState, action: Array, start: Array, x_next: Array,
              reward: Array, terminated: Array, max_steps: int,
              discount: float) -> tuple[EnvState, Transition]:
-    """The step's bookkeeping, for either kind of environment: the time limit, the returns,
-    the transition, and each ended episode restarted from ``start``."""
-    jnp = env.jnp
-    t = state.t + 1
-    done = terminated | (t >= max_steps)
+    """A step of a model rlcli steps itself: the time limit, and each ended episode restarted
+    from ``start``; then the bookkeeping every environment shares."""
+    done = terminated | (state.t + 1 >= max_steps)
+    return _ended(env.jnp, state, env.observe(state.x), action, reward, env.observe(x_next),
+                  terminated, done, env.jnp.where(done[:, None], start, x_next), discount)
+
+
+def _ended(jnp: Any, state: EnvState, obs: Array, action: Array, reward: Array,
+           next_obs: Array, terminated: Array, done: Array, x_after: Array,
+           discount: float) -> tuple[EnvState, Transition]:
+    """The transition, with the returns of the episodes that ``done`` ends, and the state
+    after the step (``x_after``: a restarted episode's first state where one ended)."""
     discounted = state.discounted + reward * jnp.float32(discount) ** state.t
     undiscounted = state.undiscounted + reward
     zero = jnp.zeros_like(reward)
-    transition = Transition(
-        env.observe(state.x), action, reward, env.observe(x_next), terminated, done,
-        jnp.where(done, discounted, zero), jnp.where(done, undiscounted, zero))
-    after = EnvState(jnp.where(done[:, None], start, x_next), jnp.where(done, 0, t),
+    transition = Transition(obs, action, reward, next_obs, terminated, done,
+                            jnp.where(done, discounted, zero), jnp.where(done, undiscounted, zero))
+    after = EnvState(x_after, jnp.where(done, 0, state.t + 1),
                      jnp.where(done, zero, discounted), jnp.where(done, zero, undiscounted))
     return after, transition
 
@@ -207,9 +216,9 @@ class FiniteEnvironment:
         return rng.choice(self.model.n_states, size=count, p=p).astype(float)[:, None]
 
     def draws(self, rng: np.random.Generator, steps: int, envs: int) -> Draws:
-        starts = self.starts(rng, steps * envs).reshape(steps, envs, 1)
-        return Draws(starts.astype(np.float32),
-                     rng.random((steps, envs, 1)).astype(np.float32))
+        ensure_fits(steps * envs * 24, "the environment's draws for this budget")
+        starts = self.starts(rng, steps * envs).astype(np.float32).reshape(steps, envs, 1)
+        return Draws(starts, rng.random((steps, envs, 1), dtype=np.float32))
 
     def reset(self, starts: np.ndarray) -> EnvState:
         return _reset(self.jnp, starts)
@@ -301,6 +310,12 @@ class SimulatorEnvironment:
         empty = np.zeros((steps, envs, 1), np.float32)
         return Draws(empty, empty)
 
+    def close(self) -> None:
+        """Close the environments a training ran (the evaluation runs the simulator's own)."""
+        if self._vector is not None:
+            self._vector.close()
+            self._vector = None
+
     def reset(self, starts: np.ndarray) -> EnvState:
         return _reset(self.jnp, starts)
 
@@ -333,15 +348,8 @@ class SimulatorEnvironment:
                   jax.ShapeDtypeStruct((b,), bool))
         after, final, reward, terminated, done = jax.experimental.io_callback(
             self._host_step, shapes, action, ordered=True)
-        t = state.t + 1
-        discounted = state.discounted + reward * jnp.float32(self.model.discount) ** state.t
-        undiscounted = state.undiscounted + reward
-        zero = jnp.zeros_like(reward)
-        transition = Transition(state.x, action, reward, final, terminated, done,
-                                jnp.where(done, discounted, zero),
-                                jnp.where(done, undiscounted, zero))
-        return EnvState(after, jnp.where(done, 0, t), jnp.where(done, zero, discounted),
-                        jnp.where(done, zero, undiscounted)), transition
+        return _ended(jnp, state, state.x, action, reward, final, terminated, done, after,
+                      self.model.discount)
 
 
 AnyEnvironment = Environment | FiniteEnvironment | SimulatorEnvironment

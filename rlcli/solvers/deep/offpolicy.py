@@ -28,7 +28,6 @@ from .driver import Trained
 from .environment import AnyEnvironment
 from .settings import MAX_DEEP_STEPS, DeepConfig, Fraction, Network
 
-LOG_POINTS = 100  # logging points of a run (the learning curve's rows)
 Steps = Annotated[int, Field(ge=0, le=MAX_DEEP_STEPS, strict=True)]
 Count = Annotated[int, Field(ge=1, le=10**6, strict=True)]
 
@@ -52,11 +51,6 @@ class OffPolicyConfig(DeepConfig):
         1, description="Parallel environments.")
 
 
-def polyak(jax: Any, tau: float, online: Any, target: Any) -> Any:
-    """θ' ← τθ + (1 − τ)θ', leaf by leaf."""
-    return jax.tree_util.tree_map(lambda p, q: tau * p + (1.0 - tau) * q, online, target)
-
-
 def critic_input(jnp: Any, obs: Any, action: Any) -> Any:
     return jnp.concatenate([obs, action], axis=1)
 
@@ -77,17 +71,17 @@ class Agent:
 
 
 def schedule(steps: int, envs: int) -> tuple[int, int]:
-    """(logging points, iterations per point): about LOG_POINTS points, steps // envs
+    """(logging points, iterations per point): about compiled.LOG_POINTS points, steps // envs
     iterations in all (rounded down to a multiple of the points)."""
     iterations = max(1, steps // envs)
-    per = max(1, iterations // LOG_POINTS)
+    per = max(1, iterations // compiled.LOG_POINTS)
     return max(1, iterations // per), per
 
 
 def run(env: AnyEnvironment, config: OffPolicyConfig, rng: np.random.Generator,
-        jax_modules: Any, agent: Agent) -> tuple[Trained, Any]:
+        rt: compiled.Runtime, agent: Agent) -> tuple[Trained, Any]:
     """One seed's training (module docstring), and the learner's final state."""
-    jax, jnp, _ = jax_modules
+    jax, jnp = rt.jax, rt.jnp
     lax = jax.lax
     envs = config.envs
     points, per = schedule(config.steps, envs)
@@ -95,8 +89,8 @@ def run(env: AnyEnvironment, config: OffPolicyConfig, rng: np.random.Generator,
     m = env.n_inputs
     first = jnp.asarray(env.starts(rng, envs), jnp.float32)
     draws = env.draws(rng, iterations, envs)
-    starts = jnp.asarray(draws.starts.reshape(points, per, envs, -1))
-    noise = jnp.asarray(draws.noise.reshape(points, per, envs, -1))
+    starts = draws.starts.reshape(points, per, envs, -1)
+    noise = draws.noise.reshape(points, per, envs, -1)
     key = jax.random.PRNGKey(int(rng.integers(0, 2**31 - 1)))
     capacity = min(config.buffer_size, iterations * envs)
     low, high = (jnp.asarray(bound, jnp.float32) for bound in env.input_box())
@@ -127,7 +121,7 @@ def run(env: AnyEnvironment, config: OffPolicyConfig, rng: np.random.Generator,
                                                              == 0)
         state, losses = lax.cond(train, lambda s, b, k: train_round(s, b, k),
                                  lambda s, b, k: (s, nan), state, buffer, k_train)
-        log = {**compiled.episode_log(jnp, transition), **losses}
+        log = {**compiled.episode_log(transition), **losses}
         return (state, env_state, buffer, i + 1, key), log
 
     def point(carry: Any, xs: Any) -> tuple[Any, Any]:
@@ -135,21 +129,17 @@ def run(env: AnyEnvironment, config: OffPolicyConfig, rng: np.random.Generator,
         sums = {k: logs[k].sum() for k in ("episodes", "returns", "undiscounted")}
         return carry, {**sums, **_masked_mean(jnp, {k: logs[k] for k in names})}
 
-    def loop(state: Any, first: Any, starts: Any, noise: Any, key: Any) -> Any:
-        buffer = replay.empty(jnp, capacity, env.n_features, (m,), jnp.float32)
-        carry = (state, env.reset(first), buffer, jnp.int32(0), key)
-        (state, *_), log = lax.scan(point, carry, (starts, noise))
-        return state, log
-
-    (state, log), compile_s, train_s = compiled.timed(jax, loop, agent.state, first, starts,
-                                                      noise, key)
-    log = {k: np.asarray(v) for k, v in log.items()}
+    buffer = replay.empty(jnp, capacity, env.n_features, (m,), jnp.float32)
+    done = compiled.train_loop(rt, point, (agent.state, env.reset(first), buffer, jnp.int32(0),
+                                           key), (starts, noise))
+    state = done.carry[0]
+    log = {k: np.asarray(v) for k, v in done.log.items()}
     returns, undiscounted = compiled.curve_of(log)
     policy = env.policy("tanh", compiled.to_numpy(agent.actor(state)),
                         config.network.activation)
-    steps = np.arange(1, points + 1) * per * envs
+    steps = np.arange(1, len(returns) + 1) * per * envs
     return Trained(policy, steps, returns, undiscounted, {k: log[k] for k in names},
-                   compile_s, train_s), state
+                   done.compile_s, done.train_s, stopped=done.stopped), state
 
 
 def _masked_mean(jnp: Any, values: dict[str, Any]) -> dict[str, Any]:

@@ -1,7 +1,8 @@
-"""PPO with neural policies on a continuous system — Algorithm 5 of the reference chapter
-(§3.4.10; Schulman et al. 2017) with GAE(λ) (3.169)–(3.171) (Schulman et al. 2016), as one
-compiled loop (the PureJaxRL layout: Lu et al. 2022): the ``ppo`` algorithm's solve on a
-``continuous`` model (on a finite MDP or lqr it is ``rlcli.solvers.gradient.ppo``).
+"""PPO with neural policies — Algorithm 5 of the reference chapter (§3.4.10; Schulman et al.
+2017) with GAE(λ) (3.169)–(3.171) (Schulman et al. 2016), as one compiled loop (the PureJaxRL
+layout: Lu et al. 2022): the ``ppo`` algorithm's solve on a continuous system, a Gymnasium
+simulator, or a finite MDP given ``network:`` (``rlcli.solvers.gradient.ppo`` routes there; its
+softmax and linear-Gaussian policies on finite MDPs and lqr are its own).
 
 Per update, from the parameters θ_old:
 
@@ -25,10 +26,13 @@ Tuned settings (``TUNED``) are RL Baselines3 Zoo's ``hyperparams/ppo.yml``: Cart
 learning_rate lin_0.001 — here annealed to 10⁻⁶, as rlcli's step sizes are > 0 — and clip_range
 lin_0.2 — rlcli's clip stays 0.2, it does not anneal),
 Pendulum-v1 (n_envs 4, n_steps 1024, gae_lambda 0.95, gamma 0.9, n_epochs 10, lr 1e-3,
-clip 0.2; the Zoo adds gSDE exploration, which rlcli does not have), Acrobot-v1 and
-MountainCar-v0 (n_envs 16, n_steps 256, gae_lambda 0.94/0.98, gamma 0.99, n_epochs 4,
-ent_coef 0, normalize — rlcli does not normalize observations). The rotary pendulum has no
-Zoo entry; its settings are rlcli's own (``log_std_init`` −1, learning rate 10⁻³).
+clip 0.2; the Zoo adds gSDE exploration, which rlcli does not have), Acrobot-v1 (n_envs 16, n_steps 256, gae_lambda 0.94, gamma 0.99, n_epochs 4, ent_coef 0,
+SB3's batch of 64, 10^6 steps; the Zoo normalizes observations, rlcli does not) and
+MountainCarContinuous-v0 (n_envs 1, n_steps 8, batch 256, gamma 0.9999, lr 7.77e-5,
+ent_coef 0.00429, clip 0.1, n_epochs 10, gae_lambda 0.9, max_grad_norm 5, vf_coef 0.19,
+log_std_init −3.29, 2·10^4 steps; the Zoo adds normalization and gSDE, rlcli has neither).
+The rotary pendulum has no Zoo entry; its settings are rlcli's own (``log_std_init`` −1,
+learning rate 10⁻³).
 """
 
 from __future__ import annotations
@@ -38,7 +42,6 @@ from typing import Annotated, Any
 import numpy as np
 from pydantic import Field
 
-from ... import schedules
 from ...networks import mlp
 from ...spec import Real, Strict
 from . import compiled
@@ -92,21 +95,15 @@ TUNED: dict[str, dict[str, Any]] = {
     # No Zoo entry: rlcli's own, measured (README): σ = e⁻¹ at the start keeps the balancing
     # pendulum near upright while it learns (σ = 1 let it fall and learn to hang).
     "rotary_pendulum": {**DEFAULTS, "log_std_init": -1.0, "learning_rate": 1e-3},
-    "acrobot": {**DEFAULTS, "envs": 16, "rollout_steps": 256, "minibatch": 256,
+    "acrobot": {**DEFAULTS, "envs": 16, "rollout_steps": 256, "minibatch": 64,
                 "gae_lambda": 0.94, "discount": 0.99, "epochs": 4, "steps": 1_000_000},
-    "mountain_car": {**DEFAULTS, "envs": 16, "rollout_steps": 16, "minibatch": 64,
-                     "gae_lambda": 0.98, "discount": 0.99, "epochs": 4, "steps": 1_000_000},
+    # MountainCarContinuous-v0, rlcli's mountain_car (not the Zoo's discrete MountainCar-v0).
+    "mountain_car": {**DEFAULTS, "envs": 1, "rollout_steps": 8, "minibatch": 256,
+                     "gae_lambda": 0.9, "discount": 0.9999, "epochs": 10,
+                     "learning_rate": 7.77e-5, "entropy_coef": 0.00429, "clip": 0.1,
+                     "max_grad_norm": 5.0, "value_coef": 0.19, "log_std_init": -3.29,
+                     "steps": 20_000},
 }
-
-
-def learning_rates(config: Any, updates: int) -> np.ndarray:
-    """α at each update: the schedule over the updates (a number is a constant)."""
-    rate = config.learning_rate
-    if isinstance(rate, dict):
-        rate = schedules.LinearSchedule.model_validate(rate)
-    if isinstance(rate, int | float):
-        return np.full(updates, float(rate), np.float32)
-    return np.array([schedules.value(rate, k, updates) for k in range(updates)], np.float32)
 
 
 def gae(jnp: Any, lax: Any, rewards: Any, values: Any, next_values: Any, terminated: Any,
@@ -123,8 +120,9 @@ def gae(jnp: Any, lax: Any, rewards: Any, values: Any, next_values: Any, termina
     return advantages
 
 
-def train(env: AnyEnvironment, config: Any, rng: np.random.Generator, modules: Any) -> Trained:
-    jax, jnp, optax = modules
+def train(env: AnyEnvironment, config: Any, rng: np.random.Generator,
+          rt: compiled.Runtime) -> Trained:
+    jax, jnp, optax = rt.jax, rt.jnp, rt.optax
     lax = jax.lax
     E, T = config.envs, config.rollout_steps
     updates = max(1, config.steps // (E * T))
@@ -138,9 +136,8 @@ def train(env: AnyEnvironment, config: Any, rng: np.random.Generator, modules: A
     }
     key = jax.random.PRNGKey(int(rng.integers(0, 2**31 - 1)))
     first = env.reset(env.starts(rng, E))
-    draws = tuple(jnp.asarray(d.reshape(updates, T, E, -1))
-                  for d in env.draws(rng, updates * T, E))
-    rates = jnp.asarray(learning_rates(config, updates))
+    draws = tuple(d.reshape(updates, T, E, -1) for d in env.draws(rng, updates * T, E))
+    rates = compiled.step_sizes(config.learning_rate, updates)
     gamma = float(config.discount or env.model.discount)
     lam, clip = float(config.gae_lambda), float(config.clip)
     samples = T * E
@@ -176,7 +173,8 @@ def train(env: AnyEnvironment, config: Any, rng: np.random.Generator, modules: A
         log_ratio = logp - batch["logp"]
         ratio = jnp.exp(log_ratio)
         a = batch["advantage"]
-        a = (a - a.mean()) / (a.std() + 1e-8)
+        if config.normalize_advantages:
+            a = (a - a.mean()) / (a.std() + 1e-8)
         surrogate = jnp.minimum(ratio * a, jnp.clip(ratio, 1 - clip, 1 + clip) * a).mean()
         value_loss = ((value(p, batch["obs"]) - batch["target"]) ** 2).mean()
         total = -surrogate + config.value_coef * value_loss - config.entropy_coef * entropy.mean()
@@ -225,24 +223,21 @@ def train(env: AnyEnvironment, config: Any, rng: np.random.Generator, modules: A
         k, sub = jax.random.split(k)
         (p, opt, _), stats = lax.scan(epoch, (p, opt, rate),
                                       jax.random.split(sub, config.epochs))
-        log = {**compiled.episode_log(jnp, t),
+        log = {**compiled.episode_log(t),
                **{name: v[-1].mean() for name, v in stats.items()}}  # the last epoch's
         return (state, p, opt, k), log
 
-    def run(p: Any, k: Any, starts: Any, noise: Any) -> Any:
-        carry = (first, p, adam.init(p), k)
-        (_, p, _, _), log = lax.scan(update, carry, (starts, noise, rates))
-        return p, log
-
-    (trained, log), compile_s, train_s = compiled.timed(jax, run, params, key, *draws)
+    run = compiled.train_loop(rt, update, (first, params, adam.init(params), key),
+                              (*draws, rates))
+    trained, log = run.carry[1], run.log
     returns, undiscounted = compiled.curve_of(log)
     policy = env.policy("logits" if discrete else "mean", compiled.to_numpy(trained["actor"]),
                         activation)
     losses = {k: np.asarray(log[k], float) for k in
               ("policy_loss", "value_loss", "entropy", "approx_kl", "clip_fraction")}
     extras = {} if discrete else {"std": np.exp(np.asarray(trained["log_std"], float)).tolist()}
-    return Trained(policy, np.arange(1, updates + 1) * samples, returns, undiscounted, losses,
-                   compile_s, train_s, extras)
+    return Trained(policy, np.arange(1, len(returns) + 1) * samples, returns, undiscounted,
+                   losses, run.compile_s, run.train_s, extras, run.stopped)
 
 
 ALGORITHM = DeepAlgorithm(train, frozenset({"discrete", "box"}), TUNED)

@@ -39,17 +39,19 @@ log_std_init −3.67), which rlcli does not have: its Gaussian explores per step
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from ...networks import mlp
 from ...spec import Real
 from . import compiled
+from .compiled import polyak
 from .driver import DeepAlgorithm, Trained, deep_learner
 from .environment import AnyEnvironment
-from .offpolicy import Agent, OffPolicyConfig, critic_input, polyak, run
+from .offpolicy import Agent, OffPolicyConfig, critic_input, run
 from .settings import Positive
 
 LOG_STD_MIN, LOG_STD_MAX = -20.0, 2.0  # Stable-Baselines3's clip of the actor's log σ
@@ -64,6 +66,13 @@ class Config(OffPolicyConfig):
         "auto", description="The temperature α: 'auto' learns it toward the target entropy "
                             "(from ent_coef_init), a number fixes it.")
     ent_coef_init: Positive = Field(1.0, description="α's start when ent_coef is 'auto'.")
+
+    @model_validator(mode="after")
+    def _start_of_a_tuned_temperature(self) -> Config:
+        if self.ent_coef != "auto" and "ent_coef_init" in self.model_fields_set:
+            raise ValueError("ent_coef_init is the start of a tuned temperature "
+                             "(ent_coef: auto); a number for ent_coef fixes α")
+        return self
     target_entropy: Real | None = Field(
         None, description="H̄, the entropy α is tuned toward (default −m, m the inputs).")
 
@@ -184,12 +193,9 @@ def make_agent(env: AnyEnvironment, config: Config, rng: np.random.Generator,
 
 
 def train(env: AnyEnvironment, config: Config, rng: np.random.Generator,
-          jax_modules: Any) -> Trained:
-    trained, state = run(env, config, rng, jax_modules, make_agent(env, config, rng,
-                                                                   jax_modules))
-    return Trained(trained.policy, trained.steps, trained.returns, trained.undiscounted,
-                   trained.losses, trained.compile_s, trained.train_s,
-                   {"ent_coef": float(np.exp(np.asarray(state["log_alpha"])))})
+          rt: compiled.Runtime) -> Trained:
+    trained, state = run(env, config, rng, rt, make_agent(env, config, rng, rt[:3]))
+    return replace(trained, extras={"ent_coef": float(np.exp(np.asarray(state["log_alpha"])))})
 
 
 ENTRY = deep_learner(

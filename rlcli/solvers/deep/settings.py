@@ -15,7 +15,7 @@ from pydantic import Field
 
 from ...defaults import EVALUATION_EPISODES
 from ...spec import Real, Strict
-from ..base import MAX_SEEDS
+from ..base import MAX_SEEDS, Anytime
 
 Positive = Annotated[Real, Field(gt=0.0)]
 Fraction = Annotated[Real, Field(gt=0.0, le=1.0)]
@@ -31,8 +31,9 @@ class Network(Strict):
     activation: Literal["tanh", "relu"] = Field("tanh", description="After each hidden layer.")
 
 
-class DeepConfig(Strict):
-    """A neural-network learner on a continuous system."""
+class DeepConfig(Anytime):
+    """A neural-network learner (its training loop, compiled, runs in chunks: a time limit or
+    an interrupt stops it between two, with the network trained so far)."""
 
     steps: Annotated[int, Field(ge=1, le=MAX_DEEP_STEPS, strict=True)] = Field(
         100_000, description="Budget: environment steps per seed (all parallel environments).")

@@ -20,6 +20,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import Field
 
+from . import compiled
 from .deterministic import DeterministicConfig, Noise, Variant
 from .deterministic import train as train_deterministic
 from .driver import DeepAlgorithm, Trained, deep_learner
@@ -52,11 +53,11 @@ TUNED: dict[str, dict[str, Any]] = {
 
 
 def train(env: AnyEnvironment, config: Config, rng: np.random.Generator,
-          jax_modules: Any) -> Trained:
+          rt: compiled.Runtime) -> Trained:
     variant = Variant(critics=2, policy_delay=config.policy_delay,
                       target_noise=float(config.target_policy_noise),
                       target_noise_clip=float(config.target_noise_clip))
-    return train_deterministic(env, config, rng, jax_modules, variant)
+    return train_deterministic(env, config, rng, rt, variant)
 
 
 ENTRY = deep_learner(

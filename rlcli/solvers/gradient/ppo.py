@@ -116,8 +116,7 @@ def improve(ctx: Context, agent: Agent, batch: Batch) -> Improvement:
 
 
 # Keys of the softmax and linear policies' learner that a network policy has no use for.
-POLICY_GRADIENT_KEYS = ("actor", "critic_rate", "batch", "episodes", "optimizer", "max_steps",
-                        "time_limit")
+POLICY_GRADIENT_KEYS = ("actor", "critic_rate", "batch", "episodes", "optimizer", "max_steps")
 
 
 def uses_network(model: Any, config: Config) -> bool:
@@ -147,18 +146,17 @@ def _check(model: Any, config: Config, directory: Any) -> None:
         why = ("the system's own time limit is problem.max_steps" if key == "max_steps" else
                "the budget of a network policy is `steps`" if key == "episodes" else
                "the network's optimizer is Adam" if key == "optimizer" else
-               "the compiled loop runs to its budget" if key == "time_limit" else
                "a network policy has `envs` × `rollout_steps` steps a batch" if key == "batch"
                else "a network policy's critic is a network, fit in the same loss"
                if key == "critic_rate" else "a network policy is set up by `network`")
         raise SpecError(Issue(("solver", key), (
             f"{key} applies to ppo's softmax and linear policies; for a network policy "
             f"{why}"), key=True))
-    if config.learning_rate.kind == "visits":
-        raise SpecError(Issue(("solver", "learning_rate"), (
-            "a network's step size follows the updates: a number, or a constant, linear or "
-            "exponential schedule")))
     deep.check_actions("ppo", NETWORK_PPO, model, config)
+    if "log_std_init" in given and (model.family == "finite" or model.discrete):
+        raise SpecError(Issue(("solver", "log_std_init"), (
+            "log_std_init sets the Gaussian policy's σ on an input box; these inputs are "
+            "discrete (a categorical policy)"), key=True))
 
 
 def _solve(model: Any, config: Config, task: Task) -> Solution:
