@@ -132,13 +132,14 @@ def test_a_key_that_would_be_ignored_is_refused(tmp_path: Path, problem: dict[st
     with pytest.raises(rlcli.errors.SpecError) as error:
         api.prepare(api.load(str(spec)))
     text = str(error.value)
-    assert f"solver.{key}" in text and message in text, text
+    assert (f"solver.{key}" if key else "solver:") in text and message in text, text
 
 
 def test_ppo_learns_frozen_lake_with_a_network(tmp_path: Path) -> None:
     """ppo with `network:` on a finite MDP trains a network on one-hot states; its greedy
-    policy, valued exactly, is worth ≥ 0.9 V*(p(x0)) for each seed (measured 0.98 and 0.99
-    of V* = 0.542 at 10^5 steps, about 10 s a seed)."""
+    policy, valued exactly, is worth ≥ 0.9 V*(p(x0)) for each seed (with the grid worlds'
+    entropy bonus 0.05: 0.982 of V* = 0.542 on each of 8 seeds at 10^5 steps, about 2 s a
+    seed; without it 0.35–0.98)."""
     spec = tmp_path / "spec.yaml"
     spec.write_text(json.dumps({
         "problem": {"kind": "gridworld", "preset": "frozen_lake_4x4", "discount": 0.99},

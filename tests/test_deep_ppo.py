@@ -235,13 +235,39 @@ def test_the_network_in_jax_gives_the_same_returns(
     assert numpy_runs.summary()["mean_return"] == data["evaluation"]["mean_return"]
 
 
-def test_the_compiled_environment_and_simulate_run_the_same_episodes(
+def test_the_compiled_environment_steps_as_the_system_does(
         cartpole_result: tuple[Path, Path, dict]) -> None:
-    """The trained network in the training loop's own environment (the system's step under
-    jax.numpy in float32, with its auto-reset and return bookkeeping) from the evaluation
-    episodes' starts, against the numpy rollout `rlcli simulate` runs (float64): the episode
-    lengths (= undiscounted returns, 1 a step) agree in ≥ 95 of the 100 episodes and their means
-    within 1% — float32 and float64 part only where a state grazes a termination threshold."""
+    """The training loop's environment (the system's step under jax.numpy, float32) against
+    the numpy step `rlcli simulate` runs (float64), from 2000 random states and inputs: the
+    same next states to float32 precision, the same rewards, and the same terminations except
+    where a state lies within float32 rounding of a threshold."""
+    from rlcli.continuous import REAL_OPS
+    from rlcli.solvers.deep.driver import environment
+
+    spec, _, _ = cartpole_result
+    model = api.prepare(api.load(str(spec))).model
+    jnp = jax.numpy
+    env = environment(model, jax, None)
+    rng = np.random.default_rng(5)
+    x = rng.uniform([-2.4, -3, -0.21, -3], [2.4, 3, 0.21, 3], (2000, 4))
+    action = rng.integers(0, 2, 2000)
+    state = env.reset(x)
+    after, t = jax.jit(lambda s, a: env.step(s, a, s.x, jnp.zeros((2000, 0))))(
+        state, jnp.asarray(action, jnp.int32))
+    x_next, reward, terminated = model.step(REAL_OPS, x, model.actions[action], None)
+    np.testing.assert_allclose(np.asarray(t.next_obs), x_next, rtol=1e-5, atol=1e-5)
+    np.testing.assert_array_equal(np.asarray(t.reward), reward)
+    edge = (np.abs(np.abs(x_next[:, 0]) - 2.4) < 1e-5) | \
+        (np.abs(np.abs(x_next[:, 2]) - 12 * np.pi / 180) < 1e-5)
+    np.testing.assert_array_equal(np.asarray(t.terminated)[~edge], terminated[~edge])
+
+
+def test_the_compiled_environment_keeps_the_returns_of_its_episodes(
+        cartpole_result: tuple[Path, Path, dict]) -> None:
+    """Its bookkeeping over whole episodes from the evaluation starts (the cart-pole pays 1 a
+    step): each first episode's undiscounted return is its length, its discounted return
+    (1 − γ^L)/(1 − γ), and the mean length is the numpy rollout's to 2% (float32 and float64
+    trajectories part near a threshold; measured 0.3%)."""
     from rlcli.solvers.deep.driver import environment
 
     spec, _, data = cartpole_result
@@ -251,21 +277,25 @@ def test_the_compiled_environment_and_simulate_run_the_same_episodes(
     env = environment(model, jax, None)
     layers = [(jnp.asarray(w, jnp.float32), jnp.asarray(b, jnp.float32))
               for w, b in policy.layers]
-    starts = model.reset(evaluation_rng(0), 100)
 
     def run(state: Any) -> Any:
         def one(state: Any, _: Any) -> tuple[Any, Any]:
             action = jnp.argmax(mlp(jnp, layers, env.observe(state.x), policy.activation), 1)
             state, t = env.step(state, action, state.x, jnp.zeros((100, 0)))
-            return state, (t.done, t.episode_undiscounted)
+            return state, (t.done, t.episode_return, t.episode_undiscounted)
         return jax.lax.scan(one, state, None, length=model.max_steps)[1]
 
-    done, returns = (np.asarray(a) for a in jax.jit(run)(env.reset(starts)))
-    first = done.argmax(axis=0)  # each environment's first episode ends here
-    compiled_returns = returns[first, np.arange(100)]
+    starts = model.reset(evaluation_rng(0), 100)
+    done, discounted, plain = (np.asarray(a) for a in jax.jit(run)(env.reset(starts)))
+    end = done.argmax(axis=0)  # each environment's first episode ends at this step
+    length = end + 1.0
+    cols = np.arange(100)
+    np.testing.assert_array_equal(plain[end, cols], length)
+    gamma = model.discount
+    np.testing.assert_allclose(discounted[end, cols], (1 - gamma**length) / (1 - gamma),
+                               rtol=1e-5)
     numpy_runs = rollout(model, policy, 100, evaluation_rng(0))
-    assert (compiled_returns == numpy_runs.undiscounted).sum() >= 95
-    assert compiled_returns.mean() == pytest.approx(numpy_runs.undiscounted.mean(), rel=0.01)
+    assert length.mean() == pytest.approx(numpy_runs.lengths.mean(), rel=0.02)
 
 
 def test_the_same_seed_trains_the_same_network(tmp_path: Path,
@@ -288,8 +318,8 @@ def cli(*args: str) -> subprocess.CompletedProcess[str]:
     ("{kind: cartpole}", "actor", "{kind: softmax}", "actor applies to ppo's softmax"),
     ("{kind: cartpole}", "episodes", "100", "the budget of a network policy is `steps`"),
     ("{kind: cartpole}", "max_steps", "100", "problem.max_steps"),
-    ("{kind: gridworld, preset: frozen_lake_4x4}", "network", "{hidden: [8]}",
-     "network sets up a network policy"),
+    ("{kind: gridworld, preset: frozen_lake_4x4}", "rollout_steps", "8",
+     "add network: to train a network"),
     ("{kind: gridworld, preset: frozen_lake_4x4}", "envs", "4", "envs sets up a network"),
 ])
 def test_keys_of_the_other_policy_are_refused_where_they_are(

@@ -31,8 +31,8 @@ SB3's batch of 64, 10^6 steps; the Zoo normalizes observations, rlcli does not) 
 MountainCarContinuous-v0 (n_envs 1, n_steps 8, batch 256, gamma 0.9999, lr 7.77e-5,
 ent_coef 0.00429, clip 0.1, n_epochs 10, gae_lambda 0.9, max_grad_norm 5, vf_coef 0.19,
 log_std_init −3.29, 2·10^4 steps; the Zoo adds normalization and gSDE, rlcli has neither).
-The rotary pendulum has no Zoo entry; its settings are rlcli's own (``log_std_init`` −1,
-learning rate 10⁻³).
+The rotary pendulum and the grid worlds have no Zoo entry; their settings are rlcli's own,
+measured (``log_std_init`` −1 and learning rate 10⁻³; an entropy bonus of 0.05).
 """
 
 from __future__ import annotations
@@ -95,6 +95,10 @@ TUNED: dict[str, dict[str, Any]] = {
     # No Zoo entry: rlcli's own, measured (README): σ = e⁻¹ at the start keeps the balancing
     # pendulum near upright while it learns (σ = 1 let it fall and learn to hang).
     "rotary_pendulum": {**DEFAULTS, "log_std_init": -1.0, "learning_rate": 1e-3},
+    # No Zoo entry: rlcli's own, measured on Frozen Lake 4×4 at 10^5 steps (one-hot states):
+    # with no entropy bonus the greedy policy reached 0.35–0.98 of V* over 4 seeds (the policy
+    # turned deterministic early), with 0.05 0.98 on each of 8 seeds.
+    "gridworld": {**DEFAULTS, "entropy_coef": 0.05},
     "acrobot": {**DEFAULTS, "envs": 16, "rollout_steps": 256, "minibatch": 64,
                 "gae_lambda": 0.94, "discount": 0.99, "epochs": 4, "steps": 1_000_000},
     # MountainCarContinuous-v0, rlcli's mountain_car (not the Zoo's discrete MountainCar-v0).
