@@ -252,7 +252,7 @@ def test_the_compiled_environment_steps_as_the_system_does(
     x = rng.uniform([-2.4, -3, -0.21, -3], [2.4, 3, 0.21, 3], (2000, 4))
     action = rng.integers(0, 2, 2000)
     state = env.reset(x)
-    after, t = jax.jit(lambda s, a: env.step(s, a, s.x, jnp.zeros((2000, 0))))(
+    _, t = jax.jit(lambda s, a: env.step(s, a, s.x, jnp.zeros((2000, 0))))(
         state, jnp.asarray(action, jnp.int32))
     x_next, reward, terminated = model.step(REAL_OPS, x, model.actions[action], None)
     np.testing.assert_allclose(np.asarray(t.next_obs), x_next, rtol=1e-5, atol=1e-5)
