@@ -32,7 +32,9 @@ def tag(model: type, field: str) -> str:
 def test_every_solver_is_whole(name: str) -> None:
     entry = SOLVERS[name]
     assert entry.name == name and tag(entry.config, "algorithm") == name
-    assert entry.families and entry.families <= {k.family for k in PROBLEMS.values()}
+    # the families the kinds build (the gymnasium kind's simulators among them)
+    families = {k.family for k in PROBLEMS.values()} | {"simulator"}
+    assert entry.families and entry.families <= families
     assert entry.horizons and entry.horizons <= {"infinite", "finite"}
     assert any(spec.solver is not None and spec.solver.algorithm == name for spec in EXAMPLES), \
         f"no example spec runs {name}"
