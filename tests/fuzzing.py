@@ -96,10 +96,19 @@ SOLVE_MODES = (("--quiet",), ("--json",), (), ("--quiet", "--output", "out.json"
                ("--quiet", "--output", "out.npz"))
 
 
+# The deep learners' specs: each solve compiles a training loop (seconds) and trains (more),
+# beyond a fuzz case's time cap; their sections are checked by tests/test_deep_*.py.
+TRAINED = {"cartpole_ppo.yaml", "pendulum_ppo.yaml", "cartpole_dqn.yaml", "pendulum_sac.yaml",
+           "pendulum_td3.yaml", "pendulum_ddpg.yaml"}
+
+
 def corpus() -> dict[str, bytes]:
-    """The shipped specs by file name, made cheaper where ``CHEAPER`` says so."""
+    """The shipped specs by file name (but ``TRAINED``), made cheaper where ``CHEAPER`` says
+    so."""
     out = {}
     for path in sorted(SPEC_DIR.glob("*.yaml")):
+        if path.name in TRAINED:
+            continue
         text = path.read_text(encoding="utf-8")
         for old, new in CHEAPER.get(path.name, []):
             assert old in text, f"{path.name}: {old!r} not found; update fuzzing.CHEAPER"
@@ -568,6 +577,13 @@ def second_command(case: Case) -> list[str]:
     return ["solve", case.spec, *case.solve_args]
 
 
+def nothing_solves(run: Run) -> bool:
+    """Whether solve refused a spec for having nothing to solve it (``api.nothing_solves``)."""
+    text = run.stdout + run.stderr
+    return "problem.kind:" in text and ("no solver is given" in text
+                                        or "is a simulator" in text)
+
+
 def check(worker: Worker, case: Case) -> Verdict:
     """Run ``validate`` and ``solve`` (or ``simulate``) on a case and judge both, and their
     agreement."""
@@ -576,8 +592,11 @@ def check(worker: Worker, case: Case) -> Verdict:
             worker.run(file, case.data, second_command(case))]
     findings = [f"{run.argv[0]}: {p}" for run in runs for p in judge(case, run, file)]
     validate, solve = runs
-    # validate checks what solve needs; a simulation may need more (a policy, or --policy)
-    if validate.exit_code == 0 and solve.exit_code == 2 and solve.argv[0] == "solve":
+    # validate checks what solve needs; a simulation may need more (a policy, or --policy);
+    # a valid spec that nothing solves as it is (a simulator, a system without an equilibrium
+    # and no solver named) is valid — `rlcli simulate` runs it — and solve says why not
+    if (validate.exit_code == 0 and solve.exit_code == 2 and solve.argv[0] == "solve"
+            and not nothing_solves(solve)):
         findings.append("validate accepted what solve refuses with exit 2")
     if validate.exit_code == 2 and solve.exit_code not in (2, None):
         findings.append(f"validate refused what solve accepted (exit {solve.exit_code})")

@@ -14,6 +14,7 @@ from __future__ import annotations
 import copy
 import multiprocessing
 import os
+import signal
 import sys
 import time
 from collections.abc import Callable
@@ -296,18 +297,25 @@ def _forked(name: str, algorithm: DeepAlgorithm, model: Any, config: Any,
     # A worker inherits the stop signal too: rlcli's SIGINT handler, forked with it, sets the
     # worker's copy, and the time limit's deadline is on the same clock.
     _JOB.update(name=name, algorithm=algorithm, model=model, config=config, stop=task.stop)
+    pool = multiprocessing.get_context("fork").Pool(workers, initializer=_worker)
     try:
-        context = multiprocessing.get_context("fork")
-        with context.Pool(workers, initializer=_one_thread) as pool:
-            return pool.map(_train_one, generators, chunksize=1)
+        runs = pool.map(_train_one, generators, chunksize=1)
+        pool.close()  # the workers exit when the queue is done with
+        return runs
     finally:
+        pool.terminate()
+        pool.join()
         _JOB.clear()
 
 
-def _one_thread() -> None:
-    """A worker is one core's: XLA's CPU client on one thread."""
+def _worker() -> None:
+    """A worker is one core's: XLA's CPU client on one thread. It keeps the stop signal's
+    SIGINT handler but not rlcli's SIGTERM one, which only asks for a stop: the pool ends its
+    workers with SIGTERM, and a worker that only took note would never exit (seen: the
+    command hung at the pool's end)."""
     os.environ["XLA_FLAGS"] = (os.environ.get("XLA_FLAGS", "")
                                + " --xla_cpu_multi_thread_eigen=false").strip()
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def _train_one(rng: np.random.Generator) -> tuple[Trained, float]:
