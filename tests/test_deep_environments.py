@@ -27,6 +27,14 @@ def model_of(tmp_path: Path, problem: dict[str, Any], solver: dict[str, Any]) ->
     return api.prepare(api.load(str(spec))).model
 
 
+def dense(model: Any) -> np.ndarray:
+    """P as a dense (|U|·|X|, |X|) array (a CSR row may repeat a successor: summed)."""
+    P = np.zeros((model.n_actions * model.n_states, model.n_states))
+    rows = np.repeat(np.arange(P.shape[0]), np.diff(model.P.indptr))
+    np.add.at(P, (rows, model.P.indices), model.P.data)
+    return P
+
+
 def test_the_finite_sampler_draws_the_rows_of_p(tmp_path: Path) -> None:
     """Next states sampled by the compiled inverse CDF, 10^5 draws from each (state, input)
     of a random MDP with 4 successors a row: every empirical frequency within 5 standard
@@ -37,9 +45,7 @@ def test_the_finite_sampler_draws_the_rows_of_p(tmp_path: Path) -> None:
     jnp = jax.numpy
     env = environment(model, jax, None)
     n, draws = model.n_states, 100_000
-    P = np.zeros((model.n_actions * n, n))
-    rows = np.repeat(np.arange(P.shape[0]), np.diff(model.P.indptr))
-    np.add.at(P, (rows, model.P.indices), model.P.data)  # a row may repeat a successor
+    P = dense(model)
     rng = np.random.default_rng(0)
     for u in range(model.n_actions):
         x = np.repeat(np.arange(n, dtype=float), draws)[:, None]
@@ -65,9 +71,7 @@ def test_the_finite_sampler_on_frozen_lake_pads_rows_and_ends_at_terminals(
     jnp = jax.numpy
     env = environment(model, jax, None)
     n, draws = model.n_states, 200_000
-    P = np.zeros((model.n_actions * n, n))
-    rows = np.repeat(np.arange(P.shape[0]), np.diff(model.P.indptr))
-    np.add.at(P, (rows, model.P.indices), model.P.data)
+    P = dense(model)
     live = np.flatnonzero(~model.terminal)
     rng = np.random.default_rng(1)
     step = jax.jit(lambda s, a, w: env.step(s, a, s.x, w)[1])
