@@ -457,20 +457,37 @@ class GymnasiumSimulator(Model):
         return (f"{len(self.states)}-dimensional observation × "
                 f"{input_words(self.actions, len(self.inputs))} (Gymnasium {self.id})")
 
-    def _make_one(self) -> Any:
-        return self._gym.make(self.id, max_episode_steps=-1, **self.kwargs)
+    def vector(self, count: int, *, max_episode_steps: int = -1,
+               autoreset: str = "NEXT_STEP") -> Any:
+        """A ``SyncVectorEnv`` of ``count`` environments (-1: without Gymnasium's
+        ``TimeLimit``), with the autoreset mode named."""
+        gym = self._gym
+        return gym.vector.SyncVectorEnv(
+            [lambda: gym.make(self.id, max_episode_steps=max_episode_steps, **self.kwargs)]
+            * count, autoreset_mode=getattr(gym.vector.AutoresetMode, autoreset))
+
+    def observations(self, batch: Any, count: int) -> np.ndarray:
+        """A vector environment's batch of observations as (count, n) floats."""
+        return _columns(self._observation_space, batch, count, self._gym)
+
+    def env_actions(self, u: np.ndarray) -> np.ndarray:
+        """The vector environment's actions for inputs ``u`` (b, m): the nearest action's
+        index (offset by the space's start), or the clipped box point in the space's shape."""
+        u = self.input_of(u)
+        space = self._action_space
+        if self.actions is not None:
+            return np.rint(u[:, 0]).astype(np.int64) + int(space.start)
+        return u.reshape(len(u), *space.shape).astype(space.dtype)
 
     def reset(self, rng: np.random.Generator, count: int) -> np.ndarray:
         """``count`` environments reset with seeds drawn from ``rng`` (kept in ``seeds``);
         their first observations, (count, n)."""
-        vector = self._gym.vector
         if self._env is None or self._env.num_envs != count:
             self.close()
-            self._env = vector.SyncVectorEnv([self._make_one] * count,
-                                             autoreset_mode=vector.AutoresetMode.NEXT_STEP)
+            self._env = self.vector(count)
         self.seeds = rng.integers(0, 2**31, count)
         observations, _ = self._env.reset(seed=[int(s) for s in self.seeds])
-        return _columns(self._observation_space, observations, count, self._gym)
+        return self.observations(observations, count)
 
     def wrapped_difference(self, x: np.ndarray, reference: np.ndarray) -> np.ndarray:
         """x − reference (an observation has no angle rlcli knows to wrap)."""
@@ -490,14 +507,8 @@ class GymnasiumSimulator(Model):
         ended). ``x`` is not read: the state is inside the environments (class docstring)."""
         if self._env is None or len(u) != self._env.num_envs:
             raise RuntimeError("reset(rng, count) the simulator before advancing count episodes")
-        u = self.input_of(u)
-        space = self._action_space
-        if self.actions is not None:
-            action = np.rint(u[:, 0]).astype(np.int64) + int(space.start)
-        else:
-            action = u.reshape(len(u), *space.shape).astype(space.dtype)
-        observations, rewards, terminated, truncated, _ = self._env.step(action)
-        return (_columns(self._observation_space, observations, len(u), self._gym),
+        observations, rewards, terminated, truncated, _ = self._env.step(self.env_actions(u))
+        return (self.observations(observations, len(u)),
                 np.asarray(rewards, float), np.asarray(terminated, bool) | truncated)
 
     def close(self) -> None:

@@ -296,15 +296,12 @@ class SimulatorEnvironment:
 
     def starts(self, rng: np.random.Generator, count: int) -> np.ndarray:
         """Make and seed the ``count`` environments; their first observations."""
-        gym, m = self.model._gym, self.model
-        if self._vector is not None:
-            self._vector.close()
-        self._vector = gym.vector.SyncVectorEnv(
-            [lambda: gym.make(m.id, max_episode_steps=m.max_steps, **m.kwargs)] * count,
-            autoreset_mode=gym.vector.AutoresetMode.SAME_STEP)
+        self.close()
+        self._vector = self.model.vector(count, max_episode_steps=self.model.max_steps,
+                                         autoreset="SAME_STEP")
         observations, _ = self._vector.reset(seed=[int(s) for s in
                                                    rng.integers(0, 2**31, count)])
-        return self._columns(observations).astype(np.float32)
+        return self.model.observations(observations, count).astype(np.float32)
 
     def draws(self, rng: np.random.Generator, steps: int, envs: int) -> Draws:
         empty = np.zeros((steps, envs, 1), np.float32)
@@ -319,18 +316,13 @@ class SimulatorEnvironment:
     def reset(self, starts: np.ndarray) -> EnvState:
         return _reset(self.jnp, starts)
 
-    def _columns(self, observations: Any) -> np.ndarray:
-        return np.asarray(observations, float).reshape(self._vector.num_envs, -1)
-
     def _host_step(self, action: np.ndarray) -> tuple[np.ndarray, ...]:
-        space = self.model._action_space
-        if self.model.actions is not None:
-            act = np.asarray(action, np.int64) + int(space.start)
-        else:
-            act = np.clip(np.asarray(action, float), self.model.input_low, self.model.input_high)
-            act = act.reshape(len(act), *space.shape).astype(space.dtype)
-        observations, rewards, terminated, truncated, info = self._vector.step(act)
-        after = self._columns(observations)
+        m, count = self.model, self._vector.num_envs
+        u = (m.actions[np.asarray(action, np.int64)] if m.actions is not None
+             else np.asarray(action, float))
+        observations, rewards, terminated, truncated, info = self._vector.step(
+            m.env_actions(u))
+        after = m.observations(observations, count)
         final = after.copy()
         ended = np.asarray(terminated) | np.asarray(truncated)
         for i in np.flatnonzero(ended):
