@@ -172,8 +172,8 @@ def check(model: Any, config: Config, directory: Any = None) -> None:
     design(model, config)
 
 
-def _evaluation(model: ContinuousModel, lin: Linearization, K: np.ndarray, episodes: int,
-                rng: np.random.Generator) -> dict[str, Any]:
+def evaluation(model: ContinuousModel, lin: Linearization, K: np.ndarray, episodes: int,
+               rng: np.random.Generator) -> dict[str, Any]:
     """The gain's episodes on the nonlinear system (``Rollouts.summary``: statistics of a
     diverging run are None, with the fraction that overflowed)."""
     return rollout(model, linear_controller(model, K, lin.x, lin.u), episodes, rng).summary()
@@ -184,18 +184,18 @@ def solve(model: ContinuousModel, config: Config, task: Task) -> Solution:
     P, K, residual = lq.dare(lq_model)
     closed = lin.A - lin.B @ K
     rho, _ = spectral_radius(closed)
-    evaluation = _evaluation(model, lin, K, config.episodes, task.rng)
+    evaluated = evaluation(model, lin, K, config.episodes, task.rng)
     extras: dict[str, Any] = {
         "linearization": lin.to_json(),
         "gain": K.tolist(),
         "riccati": P.tolist(),
         "closed_loop_eigenvalues": eigen_pairs(closed),
         "residual": residual,
-        "evaluation": evaluation,
+        "evaluation": evaluated,
     }
     return Solution(values=P, q_values=None, policy=K, converged=True, iterations=1,
                     error_bound=residual, extras=extras,
-                    message=_message(model, lin, rho, evaluation))
+                    message=_message(model, lin, rho, evaluated))
 
 
 def _message(model: ContinuousModel, lin: Linearization, rho: float,

@@ -151,17 +151,16 @@ def solve(name: str, algorithm: DeepAlgorithm, model: Any, config: Any,
 
     check_actions(name, algorithm, model, config)
     config = tuned(config, algorithm.tuned, model)
-    if isinstance(model, FiniteMDP):
-        reference = measures.exact_reference(model, task.rng, None)
-        generators = task.rng.spawn(config.seeds)
-        runs, processes = train_seeds(name, algorithm, model, config, generators, task)
-        return _stopped(_finite_solution(model, runs, generators, reference), runs, processes)
+    # A finite MDP's exact answer first: if it cannot be certified, nothing is trained.
+    finite = (measures.exact_reference(model, task.rng, None)
+              if isinstance(model, FiniteMDP) else None)
     evaluation_stream = copy.deepcopy(task.rng)  # the same episodes for every seed
     generators = task.rng.spawn(config.seeds)
     runs, processes = train_seeds(name, algorithm, model, config, generators, task)
+    if finite is not None:
+        return _stopped(_finite_solution(model, runs, generators, finite), runs, processes)
     summaries = [rollout(model, trained.policy, config.evaluation_episodes,
-                         task.rng if i == 0 else copy.deepcopy(evaluation_stream)).summary()
-                 for i, (trained, _) in enumerate(runs)]
+                         copy.deepcopy(evaluation_stream)).summary() for trained, _ in runs]
     solution = _solution(name, model, config, runs, summaries, generators)
     solution.extras["references"] = references(model, evaluation_stream,
                                                config.evaluation_episodes)
@@ -231,10 +230,9 @@ def references(model: Any, stream: np.random.Generator, episodes: int) -> dict[s
     the system's equilibrium (``local_lqr``'s gain), where the system has one and the design
     exists. (The discretized-DP reference is a solve of its own: ``rlcli compare`` runs it
     beside, on the same episodes.)"""
-    from ...problems.control import linear_controller
     from .. import lq_kernels
     from ..local_lqr import Config as LocalLQR
-    from ..local_lqr import design
+    from ..local_lqr import design, evaluation
 
     if not isinstance(model, ContinuousModel) or model.equilibrium is None:
         return {}
@@ -243,9 +241,7 @@ def references(model: Any, stream: np.random.Generator, episodes: int) -> dict[s
         _, K, _ = lq_kernels.dare(lq_model)
     except (SpecError, SolverError):  # no LQR design here (the cost gives no weights, …)
         return {}
-    runs = rollout(model, linear_controller(model, K, lin.x, lin.u), episodes,
-                   copy.deepcopy(stream))
-    return {"local_lqr": runs.summary()}
+    return {"local_lqr": evaluation(model, lin, K, episodes, copy.deepcopy(stream))}
 
 
 def train_seeds(name: str, algorithm: DeepAlgorithm, model: Any, config: Any,
