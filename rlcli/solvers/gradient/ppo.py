@@ -116,7 +116,15 @@ def improve(ctx: Context, agent: Agent, batch: Batch) -> Improvement:
 
 
 # Keys of the softmax and linear policies' learner that a network policy has no use for.
-POLICY_GRADIENT_KEYS = ("actor", "critic_rate", "batch", "episodes", "optimizer", "max_steps")
+# Each with what stands for it there.
+POLICY_GRADIENT_KEYS = {
+    "actor": "a network policy is set up by `network`",
+    "critic_rate": "a network policy's critic is a network, fit in the same loss",
+    "batch": "a network policy has `envs` × `rollout_steps` steps a batch",
+    "episodes": "the budget of a network policy is `steps`",
+    "optimizer": "the network's optimizer is Adam",
+    "max_steps": "the system's own time limit is problem.max_steps",
+}
 
 
 def uses_network(model: Any, config: Config) -> bool:
@@ -141,17 +149,11 @@ def _check(model: Any, config: Config, directory: Any) -> None:
         _POLICY_GRADIENT.check(model, config, directory)  # type: ignore[misc]
         return
     finite = model.family == "finite"
-    for key in (k for k in POLICY_GRADIENT_KEYS if k in given
-                and not (finite and k == "max_steps")):
-        why = ("the system's own time limit is problem.max_steps" if key == "max_steps" else
-               "the budget of a network policy is `steps`" if key == "episodes" else
-               "the network's optimizer is Adam" if key == "optimizer" else
-               "a network policy has `envs` × `rollout_steps` steps a batch" if key == "batch"
-               else "a network policy's critic is a network, fit in the same loss"
-               if key == "critic_rate" else "a network policy is set up by `network`")
-        raise SpecError(Issue(("solver", key), (
-            f"{key} applies to ppo's softmax and linear policies; for a network policy "
-            f"{why}"), key=True))
+    for key, why in POLICY_GRADIENT_KEYS.items():
+        if key in given and not (finite and key == "max_steps"):
+            raise SpecError(Issue(("solver", key), (
+                f"{key} applies to ppo's softmax and linear policies; for a network policy "
+                f"{why}"), key=True))
     deep.check_actions("ppo", NETWORK_PPO, model, config)
     if "log_std_init" in given and (model.family == "finite" or model.discrete):
         raise SpecError(Issue(("solver", "log_std_init"), (
