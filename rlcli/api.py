@@ -24,7 +24,7 @@ from .loader import Source, apply_overrides, load_spec_file
 from .models import FiniteMDP, LQModel, Model
 from .problems import PROBLEMS, ProblemKind
 from .result import Result
-from .solvers.base import Anytime, ExactConfig, Progress, StopSignal, Task
+from .solvers.base import Advance, Anytime, ExactConfig, Progress, StopSignal, Task
 from .solvers.checks import (
     ensure_episodes_start,
     ensure_stages_fit,
@@ -487,6 +487,7 @@ def solve(
     progress: Progress = None,
     stop: StopSignal | None = None,
     time_limit: float | None = None,
+    advance: Advance = None,
 ) -> Result:
     """Solve a spec end to end and return its ``Result``.
 
@@ -494,7 +495,10 @@ def solve(
         spec: a path to a YAML spec, the same content as a mapping, or a ``Loaded`` spec.
         overrides: ``KEY=VALUE`` strings as for ``--set`` (the value is YAML).
         solver: replace ``solver.algorithm``. seed: replace the spec's seed.
-        progress: called as ``progress(iteration, error_bound)`` while solving.
+        progress: called as ``progress(iteration, error_bound)`` while an exact solver runs.
+        advance: called as ``advance(done, total, unit, latest)`` while a learner trains:
+            ``done`` of ``total`` steps or episodes (``unit``) over all its seeds, and its
+            latest training return or objective in words.
         stop: a ``StopSignal`` whose ``interrupted`` flag the caller may set (e.g. on SIGINT);
             iterative solvers and learners then return what they have. time_limit: seconds,
             replacing ``solver.time_limit``; ignored by solvers that do not iterate.
@@ -521,7 +525,8 @@ def solve(
     rng = (evaluation_rng(loaded.spec.seed) if prepared.model.family in SYSTEM_FAMILIES
            else np.random.default_rng(loaded.spec.seed))
     task = Task(rng, progress,
-                prepared.policy if entry.needs_policy else None, stop, loaded.directory)
+                prepared.policy if entry.needs_policy else None, stop, loaded.directory,
+                advance)
     try:
         with np.errstate(over="ignore", invalid="ignore"):  # overflow is caught just below
             solution = entry.solve(prepared.model, settings, task)

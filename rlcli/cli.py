@@ -13,7 +13,7 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 
 import sys  # noqa: E402
-from collections.abc import Callable, Iterator, Sequence  # noqa: E402
+from collections.abc import Iterator, Sequence  # noqa: E402
 from contextlib import contextmanager  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import TYPE_CHECKING, Annotated, Any, NoReturn  # noqa: E402
@@ -96,38 +96,82 @@ def _main(
     """Solve MDPs, grid worlds and other control problems from YAML specs."""
 
 
-def _progress(enabled: bool) -> tuple[Callable[[int, float], None] | None, Callable[[], None]]:
-    """A progress callback that shows a rich bar on stderr once a solve has run for a second."""
-    if not enabled or not sys.stderr.isatty():
-        return None, lambda: None
-    import time
+class _ProgressBar:
+    """What a solve shows on stderr while it runs, once it has run for a second: an exact
+    solver's iteration and error bound beside a spinner (``report``), or a learner's bar
+    (``advance``) — steps or episodes done of the budget over every seed, their rate, the time
+    elapsed and left, and the latest training return or objective."""
 
-    start = time.perf_counter()
-    state: dict[str, Any] = {}
+    def __init__(self, console: Any = None) -> None:
+        import time
 
-    def report(iteration: int, bound: float) -> None:
-        if "bar" not in state:
-            if time.perf_counter() - start < 1.0:
-                return
-            from rich.console import Console
-            from rich.progress import Progress, SpinnerColumn, TextColumn, TimeElapsedColumn
+        self.clock = time.perf_counter
+        self.start = self.clock()
+        self.console = console
+        self.bar: Any = None
+        self.task: Any = None
+        self.first: tuple[float, float] | None = None  # (time, done) of the first advance
+        self.learner = False  # a learner's bar is shown
 
-            state["bar"] = Progress(
-                SpinnerColumn(),
-                TextColumn("{task.description}"),
-                TimeElapsedColumn(),
-                console=Console(stderr=True),
-                transient=True,
-            )
-            state["bar"].start()
-            state["task"] = state["bar"].add_task("solving")
-        state["bar"].update(state["task"], description=f"iteration {iteration}, bound {bound:.2e}")
+    def _open(self, learner: bool) -> bool:
+        """Whether a bar is shown; a learner's replaces the spinner of its exact reports."""
+        if self.bar is not None and (self.learner or not learner):
+            return True
+        if self.bar is not None:
+            self.bar.stop()
+        self.learner = learner
+        if self.clock() - self.start < 1.0:
+            return False
+        from rich.console import Console
+        from rich.progress import (
+            BarColumn,
+            MofNCompleteColumn,
+            Progress,
+            SpinnerColumn,
+            TextColumn,
+            TimeElapsedColumn,
+            TimeRemainingColumn,
+        )
 
-    def stop() -> None:
-        if "bar" in state:
-            state["bar"].stop()
+        columns: list[Any] = [SpinnerColumn(), TextColumn("{task.description}")]
+        if learner:
+            columns += [BarColumn(), MofNCompleteColumn(), TextColumn("{task.fields[unit]}"),
+                        TextColumn("{task.fields[rate]}"), TimeElapsedColumn(),
+                        TextColumn("left"), TimeRemainingColumn(),
+                        TextColumn("{task.fields[latest]}")]
+        else:
+            columns.append(TimeElapsedColumn())
+        self.bar = Progress(*columns, console=self.console or Console(stderr=True),
+                            transient=True)
+        self.bar.start()
+        self.task = self.bar.add_task("training" if learner else "solving", total=None,
+                                      unit="", rate="", latest="")
+        return True
 
-    return report, stop
+    def report(self, iteration: int, bound: float) -> None:
+        if not self.learner and self._open(learner=False):
+            self.bar.update(self.task, description=f"iteration {iteration}, bound {bound:.2e}")
+
+    def advance(self, done: float, total: float, unit: str, latest: str | None) -> None:
+        if not self._open(learner=True):
+            return
+        now = self.clock()
+        if self.first is None:  # the rate counts from here: compiling is not training
+            self.first = (now, done)
+        began, done_then = self.first
+        rate = f"{(done - done_then) / (now - began):,.0f} {unit}/s" if now > began else ""
+        self.bar.update(self.task, completed=int(done), total=int(total), unit=unit,
+                        rate=rate, latest=latest or "")
+
+    def stop(self) -> None:
+        if self.bar is not None:
+            self.bar.stop()
+
+
+def _progress(enabled: bool) -> _ProgressBar | None:
+    """The progress display of a solve, when it is shown (stderr is a terminal, not --quiet,
+    not --json)."""
+    return _ProgressBar() if enabled and sys.stderr.isatty() else None
 
 
 SpecArg = Annotated[Path, typer.Argument(help="The YAML spec file.", show_default=False)]
@@ -268,12 +312,15 @@ def _solve_one(path: Path, target: Path | None, solver: str | None, overrides: l
                 from rich.rule import Rule
 
                 Console().print(Rule(str(path), align="left"))
-            report, stop_bar = _progress(not (quiet or json_))
+            bar = _progress(not (quiet or json_))
             try:
                 result = api_solve(path, overrides=overrides, solver=solver, seed=seed,
-                                   progress=report, stop=stop, time_limit=time_limit)
+                                   progress=None if bar is None else bar.report, stop=stop,
+                                   time_limit=time_limit,
+                                   advance=None if bar is None else bar.advance)
             finally:
-                stop_bar()
+                if bar is not None:
+                    bar.stop()
             if target is not None:
                 result.write(target)
             text = None

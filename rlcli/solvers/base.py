@@ -21,6 +21,10 @@ from ..defaults import EPISODES, MAX_STEPS
 from ..spec import Real, Strict
 
 Progress = Callable[[int, float], None] | None
+# A learner's progress: advance(done, total, unit, latest) — ``done`` of ``total`` units
+# ("steps" or "episodes", summed over the seeds) and its latest training return or exact
+# objective in words (None before it has one).
+Advance = Callable[[float, float, str, str | None], None] | None
 InitialValues = Real | list[Real] | dict[str, Real]
 
 
@@ -108,6 +112,8 @@ class Task:
     Attributes:
         rng: the run's one generator, made from the spec's seed.
         progress: called as ``progress(iteration, error_bound)`` while solving, or None.
+        advance: called by the learners as ``advance(done, total, unit, latest)`` (``Advance``),
+            or None.
         policy: the spec's policy, for solvers that evaluate one: π(u | x) of shape (|X|, |U|)
             on a finite MDP, the gains K of u = −Kx on an LQ model.
         stop: polled at safe points; see ``StopSignal``.
@@ -119,6 +125,7 @@ class Task:
     policy: np.ndarray | None = None
     stop: StopSignal = field(default_factory=StopSignal)
     directory: Path | None = None
+    advance: Advance = None
 
 
 class Solver(Protocol):

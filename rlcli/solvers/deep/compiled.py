@@ -52,14 +52,21 @@ def curve_of(log: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
                 np.where(n > 0, np.asarray(log["undiscounted"], float) / n, np.nan))
 
 
+def _silent(fraction: float, latest: float | None) -> None:
+    pass
+
+
 class Runtime(NamedTuple):
-    """What a training function runs with: JAX, jax.numpy, optax, and the stop signal's poll
-    (the reason to stop, or None)."""
+    """What a training function runs with: JAX, jax.numpy, optax, the stop signal's poll
+    (the reason to stop, or None), and where a loop reports its progress after each chunk:
+    ``report(fraction of the loop done, mean undiscounted return of the chunk's finished
+    episodes or None)``."""
 
     jax: Any
     jnp: Any
     optax: Any
     stop: Callable[[], str | None]
+    report: Callable[[float, float | None], None] = _silent
 
 
 class Run(NamedTuple):
@@ -97,14 +104,23 @@ def train_loop(rt: Runtime, body: Callable[[Any, Any], tuple[Any, Any]], carry: 
     compile_s = time.perf_counter() - started
     started = time.perf_counter()
     logs, stopped = [], None
-    for piece in pieces:
+    for i, piece in enumerate(pieces, 1):
         carry, log = jax.block_until_ready(step(carry, piece))
         logs.append(log)
+        rt.report(i / len(pieces), _chunk_return(log))
         stopped = rt.stop()
         if stopped is not None:
             break
     log = jax.tree_util.tree_map(lambda *a: np.concatenate([np.asarray(x) for x in a]), *logs)
     return Run(carry, log, compile_s, time.perf_counter() - started, stopped)
+
+
+def _chunk_return(log: Any) -> float | None:
+    """The mean undiscounted return of the episodes a chunk finished (None: none did)."""
+    if not isinstance(log, dict) or "episodes" not in log:
+        return None
+    finished = float(np.asarray(log["episodes"]).sum())
+    return float(np.asarray(log["undiscounted"]).sum()) / finished if finished else None
 
 
 def polyak(jax: Any, tau: float, online: Any, target: Any) -> Any:

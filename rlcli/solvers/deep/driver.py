@@ -19,6 +19,7 @@ import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from multiprocessing.sharedctypes import RawArray
 from typing import Any
 
 import numpy as np
@@ -254,19 +255,48 @@ def train_seeds(name: str, algorithm: DeepAlgorithm, model: Any, config: Any,
     one after another. A stop (Ctrl-C, the time limit) ends a training at its next chunk and
     the seeds not yet begun in this process."""
     workers = min(len(generators), os.cpu_count() or 1)
+    board = _Board(len(generators), config.steps, task)
     if workers > 1 and "jax" not in sys.modules and _can_fork():
-        return _forked(name, algorithm, model, config, generators, workers, task), workers
-    rt = compiled.Runtime(*runtime.modules(name), task.stop.reason)
-    env = environment(model, rt.jax, config)
+        return _forked(name, algorithm, model, config, generators, workers, task,
+                       board), workers
+    modules = runtime.modules(name)
+    env = environment(model, modules[0], config)
     runs: list[tuple[Trained, float]] = []
     for i, rng in enumerate(generators):
+        rt = compiled.Runtime(*modules, task.stop.reason, board.reporter(i))
         started = time.perf_counter()
         runs.append((_train(algorithm, env, config, rng, rt), time.perf_counter() - started))
-        if task.progress is not None:
-            task.progress(i + 1, float("nan"))
         if task.stop.reason() is not None:
             break
     return runs, 1
+
+
+class _Board:
+    """Each seed's progress — the fraction of its loop done and its latest training return —
+    in memory shared with the forked workers (a slot per seed), and the learner's progress
+    bar fed from it: steps done over every seed against ``seeds × steps``."""
+
+    def __init__(self, seeds: int, steps: int, task: Task) -> None:
+        self.slots = RawArray("d", [0.0, np.nan] * seeds)
+        self.steps, self.seeds, self.advance = steps, seeds, task.advance
+
+    def reporter(self, seed: int) -> Callable[[float, float | None], None]:
+        def report(fraction: float, latest: float | None) -> None:
+            self.slots[2 * seed] = fraction
+            if latest is not None:
+                self.slots[2 * seed + 1] = latest
+            self.show()
+
+        return report
+
+    def show(self) -> None:
+        """Report to the bar (in the main process; a worker's call only fills its slot)."""
+        if self.advance is None or multiprocessing.parent_process() is not None:
+            return
+        done = sum(self.slots[0::2]) * self.steps
+        latest = [v for v in self.slots[1::2] if np.isfinite(v)]
+        words = f"training return {np.mean(latest):.4g}" if latest else None
+        self.advance(done, self.seeds * self.steps, "steps", words)
 
 
 def _train(algorithm: DeepAlgorithm, env: AnyEnvironment, config: Any,
@@ -289,13 +319,18 @@ _JOB: dict[str, Any] = {}  # what forked workers inherit: the job, not pickled
 
 def _forked(name: str, algorithm: DeepAlgorithm, model: Any, config: Any,
             generators: list[np.random.Generator], workers: int,
-            task: Task) -> list[tuple[Trained, float]]:
+            task: Task, board: _Board) -> list[tuple[Trained, float]]:
     # A worker inherits the stop signal too: rlcli's SIGINT handler, forked with it, sets the
     # worker's copy, and the time limit's deadline is on the same clock.
-    _JOB.update(name=name, algorithm=algorithm, model=model, config=config, stop=task.stop)
+    _JOB.update(name=name, algorithm=algorithm, model=model, config=config, stop=task.stop,
+                board=board)
     pool = multiprocessing.get_context("fork").Pool(workers, initializer=_worker)
     try:
-        runs = pool.map(_train_one, generators, chunksize=1)
+        pending = pool.map_async(_train_one, list(enumerate(generators)), chunksize=1)
+        while not pending.ready():  # the workers fill their slots; the bar is drawn here
+            pending.wait(0.25)
+            board.show()
+        runs = pending.get()
         pool.close()  # the workers exit when the queue is done with
         return runs
     finally:
@@ -314,9 +349,11 @@ def _worker() -> None:
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
-def _train_one(rng: np.random.Generator) -> tuple[Trained, float]:
+def _train_one(job: tuple[int, np.random.Generator]) -> tuple[Trained, float]:
+    seed, rng = job
     started = time.perf_counter()
-    rt = compiled.Runtime(*runtime.modules(_JOB["name"]), _JOB["stop"].reason)
+    rt = compiled.Runtime(*runtime.modules(_JOB["name"]), _JOB["stop"].reason,
+                          _JOB["board"].reporter(seed))
     env = environment(_JOB["model"], rt.jax, _JOB["config"])
     trained = _train(_JOB["algorithm"], env, _JOB["config"], rng, rt)
     return trained, time.perf_counter() - started

@@ -71,6 +71,8 @@ class Agent:
     objectives: list[float | None] = field(default_factory=list)  # exact J before each update
     episode_counts: list[int] = field(default_factory=list)  # episodes after each update
     step_counts: list[int] = field(default_factory=list)  # environment steps after each update
+    # lqr: the best stabilizing iterate so far, (exact J(θ), θ), kept for an unstable end
+    best_stabilizing: tuple[float, np.ndarray] | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -322,6 +324,12 @@ def learn(model: Model, config: GradientConfig, task: Task, algorithm: Algorithm
                     every *= 2
                 if task.progress and row["objective"] is not None:
                     task.progress(agent.updates, optimum.objective - row["objective"])
+        if task.advance:
+            done = sum(a.steps if by_steps else a.episodes for a in agents)
+            J = agents[0].objectives[-1] if agents[0].objectives else None
+            task.advance(min(done, total * len(agents)), total * len(agents),
+                         "steps" if by_steps else "episodes",
+                         None if J is None else f"J(θ) {J:.4g} (J* {optimum.objective:.4g})")
     return _solution(ctx, agents, trace, stopped, task, optimum)
 
 
@@ -342,6 +350,7 @@ def _update(ctx: Context, agent: Agent, algorithm: Algorithm) -> dict[str, Any]:
     if not ctx.by_steps:
         count = min(count, ctx.total - agent.episodes)
     before = ctx.exact(agent.theta)
+    _remember_if_stabilizing(ctx, agent, before.objective)
     # an lqr system never terminates: its episodes are the max_steps-stage problem J_T, so their
     # last step ends it (no value after it); a finite MDP's time limit is a truncation
     batch = collect(ctx.env, algorithm.act(ctx, agent), count, config.max_steps, agent.rng,
@@ -373,6 +382,37 @@ def _update(ctx: Context, agent: Agent, algorithm: Algorithm) -> dict[str, Any]:
         raise SolverError("numerical breakdown: the gradient estimate overflowed; lower the "
                           "learning_rate, set max_grad_norm, or rescale the rewards")
     return row
+
+
+def _stabilizing(model: LQModel, K: np.ndarray) -> bool:
+    """Whether u = −Kx makes the discounted cost finite: ρ(√γ(A − BK)) < 1."""
+    A, B = lq.scaled(model)
+    return spectral_radius(A - B @ K)[0] < 1.0
+
+
+def _remember_if_stabilizing(ctx: Context, agent: Agent, objective: float | None) -> None:
+    """On lqr, keep θ when its gain stabilizes and its exact J(θ) beats the best so far."""
+    if not isinstance(ctx.model, LQModel) or objective is None:
+        return
+    assert isinstance(ctx.policy, LinearGaussian)
+    best = agent.best_stabilizing
+    if (best is None or objective > best[0]) and \
+            _stabilizing(ctx.model, ctx.policy.gain(agent.theta)):
+        agent.best_stabilizing = (objective, agent.theta.copy())
+
+
+def _fall_back_if_unstable(ctx: Context, agents: list[Agent]) -> bool:
+    """An lqr learner whose last gain does not stabilize the system has not learned a
+    controller: each such seed falls back to its best stabilizing iterate (if it had one).
+    Whether seed 0 ended unstable (its result is then not converged)."""
+    if not isinstance(ctx.model, LQModel):
+        return False
+    assert isinstance(ctx.policy, LinearGaussian)
+    unstable = [not _stabilizing(ctx.model, ctx.policy.gain(a.theta)) for a in agents]
+    for agent, fell in zip(agents, unstable, strict=True):
+        if fell and agent.best_stabilizing is not None:
+            agent.theta = agent.best_stabilizing[1]
+    return unstable[0]
 
 
 def _ensure_bounded(ctx: Context, agent: Agent, batch: Batch) -> None:
@@ -421,8 +461,11 @@ def _optimum(ctx: Context, task: Task) -> Optimum:
 def _solution(ctx: Context, agents: list[Agent], trace: list[dict[str, Any]],
               stopped: str | None, task: Task, optimum: Optimum) -> Solution:
     a0 = agents[0]
+    kept = a0.best_stabilizing is not None
+    if _fall_back_if_unstable(ctx, agents) and stopped is None:
+        stopped = "unstable"
     who = "seed 0 of " if len(agents) > 1 else ""
-    budget = (f"{'' if stopped is None else stopped_by(ctx.config, task, stopped) + '; '}"
+    budget = (f"{'' if stopped is None else _stop_words(ctx, task, stopped, kept) + '; '}"
               f"{_count(a0.updates, 'update')} on {_count(a0.episodes, 'episode')} "
               f"({_count(a0.steps, 'step')}), {who}{_count(len(agents), 'seed')}")
     common = {"converged": stopped is None, "stop_reason": stopped, "iterations": a0.updates,
@@ -431,6 +474,13 @@ def _solution(ctx: Context, agents: list[Agent], trace: list[dict[str, Any]],
     if isinstance(ctx.model, FiniteMDP):
         return _finite(ctx, agents, curve, budget, common, optimum)
     return _linear(ctx, agents, curve, budget, common, optimum)
+
+
+def _stop_words(ctx: Context, task: Task, stopped: str, kept: bool) -> str:
+    if stopped != "unstable":
+        return stopped_by(ctx.config, task, stopped)
+    return ("the last gain does not stabilize the system; "
+            + ("the best stabilizing iterate is kept" if kept else "no iterate stabilized it"))
 
 
 def _count(k: int, what: str) -> str:

@@ -223,6 +223,18 @@ def learn(model: FiniteMDP, config: LearnerConfig, task: Task, rule: Rule) -> So
         previous[0] = now
         if task.progress:
             task.progress(int(seeds[0].counters[0]), error)
+        show_advance()
+
+    def show_advance() -> None:
+        """The budget done over every seed (the others' counters read as they run: a
+        display only), and seed 0's latest mean return."""
+        if task.advance:
+            unit = 1 if by_steps else 0
+            done = sum(float(s.counters[unit]) for s in seeds)
+            recent = seeds[0].returns[-1] if seeds[0].returns else np.zeros(0)
+            latest = f"return {recent.mean():.4g}" if len(recent) else None
+            task.advance(min(done, total * len(seeds)), total * len(seeds),
+                         "steps" if by_steps else "episodes", latest)
 
     pool = ThreadPoolExecutor(min(len(seeds), cores()), thread_name_prefix="rlcli-seed")
     try:
@@ -234,6 +246,7 @@ def learn(model: FiniteMDP, config: LearnerConfig, task: Task, rule: Rule) -> So
         pool.shutdown(wait=False, cancel_futures=True)
         raise
     pool.shutdown()
+    show_advance()
     stopped = next((why for why in reasons if why is not None), None)
     return _solution(model, config, task, stopped, seeds, reference, trace, probabilities)
 
