@@ -68,6 +68,12 @@ CASES: dict[str, Case] = {
     "td3_pendulum": Case("pendulum_td3.yaml", "undiscounted_return", -200, 14),
     "ddpg_pendulum": Case("pendulum_ddpg.yaml", "undiscounted_return", -200, 12),
     "dqn_cartpole": Case("cartpole_dqn.yaml", "undiscounted_return", 475, 14),
+    "ppo_frozen_lake_network": Case(
+        "frozen_lake_4x4.yaml", "optimality_ratio", 0.9, 14,
+        sets=("solver={algorithm: ppo, network: {hidden: [64, 64]}, steps: 100000, "
+              "max_steps: 100}",)),
+    "dqn_frozen_lake": Case("frozen_lake_4x4.yaml", "optimality_ratio", 0.9, 14,
+                            sets=("solver={algorithm: dqn, max_steps: 100}",)),
     "sac_pendulum_default": Case("pendulum.yaml", "undiscounted_return", -200, 14,
                                  sets=("solver={algorithm: sac}",)),
     "td3_pendulum_default": Case("pendulum.yaml", "undiscounted_return", -200, 14,
@@ -115,10 +121,11 @@ def seed_measures(result: dict[str, Any], measure: str) -> list[float]:
     return [float("-inf") if run.get(measure) is None else run[measure] for run in runs]
 
 
-def run_case(case: Case, seeds: int, isa: str, cache: Path) -> dict[str, Any]:
+def run_case(case: Case, seeds: int, isa: str, cache: Path,
+             extra: tuple[str, ...] = ()) -> dict[str, Any]:
     command = [sys.executable, "-m", "rlcli", "solve", str(SPECS / case.spec), "--json",
                "--quiet", "--set", f"solver.seeds={seeds}"]
-    for setting in case.sets:
+    for setting in (*case.sets, *extra):
         command += ["--set", setting]
     start = time.perf_counter()
     done = subprocess.run(command, capture_output=True, text=True, env=environment(isa, cache),
@@ -140,6 +147,8 @@ def main() -> int:
     parser.add_argument("--seeds", type=int, default=16)
     parser.add_argument("--isas", default="native,AVX2", help="native and/or XLA ISA names")
     parser.add_argument("--json", type=Path, help="write every seed's measure here")
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                        help="an override for every case, as rlcli solve --set")
     args = parser.parse_args()
     names = args.cases.split(",")
     unknown = [n for n in names if n not in CASES]
@@ -152,11 +161,12 @@ def main() -> int:
     with tempfile.TemporaryDirectory(prefix="rlcli-robustness-") as tmp:
         for name in names:
             case = CASES[name]
-            report[name] = {isa: run_case(case, args.seeds, isa, Path(tmp)) for isa in isas}
+            report[name] = {isa: run_case(case, args.seeds, isa, Path(tmp), tuple(args.set))
+                            for isa in isas}
             cells = [cell(report[name][isa], args.seeds) for isa in isas]
             print(f"| {name} | {case.target()} | {' | '.join(cells)} |", flush=True)
-    if args.json:
-        args.json.write_text(json.dumps(report, indent=1))
+            if args.json:  # after each case: a long run's finished cases are kept
+                args.json.write_text(json.dumps(report, indent=1))
     return 0 if all(r.get("ok") for runs in report.values() for r in runs.values()) else 1
 
 

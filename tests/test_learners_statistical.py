@@ -17,6 +17,8 @@ import pytest
 import rlcli
 from rlcli.solvers.kernels import Bellman, solve_linear
 
+pytestmark = pytest.mark.learning  # claims over several seeds; `-m "not learning"` skips them
+
 SPECS = Path(__file__).resolve().parent.parent / "specs"
 SMALL = {"kind": "tabular", "states": ["low", "high"], "actions": ["stay", "move"],
          "discount": 0.9,

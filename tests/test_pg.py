@@ -9,6 +9,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from typer.testing import CliRunner
 
 import rlcli
@@ -16,6 +17,8 @@ from rlcli.api import build_model, load, simulate
 from rlcli.cli import app
 from rlcli.errors import SolverError, SpecError
 from rlcli.solvers.base import StopSignal
+
+SPECS = Path(__file__).resolve().parent.parent / "specs"
 
 FROZEN = {"problem": {"kind": "gridworld", "preset": "frozen_lake_4x4", "discount": 0.99},
           "seed": 3}
@@ -245,3 +248,39 @@ def test_a_behaviour_with_impossible_numbers_is_located() -> None:
         with pytest.raises(SpecError) as info:
             rlcli.solve(integrator("off_policy_pg", behavior=behavior))
         assert info.value.issues[0].path == ("solver", "behavior", key)
+
+
+def test_actor_critic_defaults_to_the_td_critic_and_is_not_reinforce() -> None:
+    """actor_critic's default critic is the one-step TD residual (Sutton & Barto §13.5); its
+    Monte Carlo critic (Algorithm 4 as printed) is reinforce with the value baseline, step for
+    step — so the defaults of the two names must differ, and ``critic: monte_carlo`` must not."""
+    reinforce = rlcli.solve(frozen("reinforce", baseline="value")).to_dict()
+    default = rlcli.solve(frozen("actor_critic")).to_dict()
+    td = rlcli.solve(frozen("actor_critic", critic="td")).to_dict()
+    mc = rlcli.solve(frozen("actor_critic", critic="monte_carlo")).to_dict()
+    assert default["theta"] == td["theta"]
+    assert default["theta"] != reinforce["theta"]
+    np.testing.assert_allclose(np.nan_to_num(np.array(mc["theta"], float)),
+                               np.nan_to_num(np.array(reinforce["theta"], float)), atol=1e-9)
+
+
+def test_an_unstable_last_gain_is_not_converged_and_the_best_stabilizing_one_is_kept() -> None:
+    """The double integrator at dt = 0.2 (A = [[1, 0.2], [0, 1]], B = [[0.02], [0.2]],
+    Q = diag(2, 0.5), R = 0.5, x0 = (1, −0.5)) with specs/learn_lqr_reinforce.yaml's SGD
+    step 0.3, tuned for dt = 0.1: the iterates overshoot and the last gain makes A − BK
+    unstable. That is not a learned controller: ``converged`` false, ``stop_reason``
+    "unstable", exit code 3, and the result's gain is the best stabilizing iterate of the run
+    (exactly scored: a finite cost), not the unstable one."""
+    spec = yaml.safe_load((SPECS / "learn_lqr_reinforce.yaml").read_text())
+    spec["problem"].update(A=[[1.0, 0.2], [0.0, 1.0]], B=[[0.02], [0.2]],
+                           Q=[[2.0, 0.0], [0.0, 0.5]], R=[[0.5]], x0=[1.0, -0.5])
+    result = rlcli.solve(spec)
+    assert not result.converged
+    assert result.solution.stop_reason == "unstable"
+    assert result.exit_code == 3
+    assert "does not stabilize" in result.solution.message
+    e = result.solution.extras
+    K = np.asarray(e["gain"])
+    A, B = np.asarray(spec["problem"]["A"]), np.asarray(spec["problem"]["B"])
+    assert max(abs(np.linalg.eigvals(A - B @ K))) < 1
+    assert e["policy_cost"] is not None and e["policy_cost"] >= e["optimal_cost"]

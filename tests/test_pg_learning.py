@@ -39,6 +39,8 @@ import rlcli
 from rlcli.errors import SolverError
 from rlcli.models import FiniteMDP
 
+pytestmark = pytest.mark.learning  # claims over several seeds; `-m "not learning"` skips them
+
 SPECS = Path(__file__).resolve().parent.parent / "specs"
 
 
@@ -271,24 +273,3 @@ def test_pendulum_from_zero_gain_diverges(algorithm: str) -> None:
         rlcli.solve({**PENDULUM, "seed": 0,
                      "solver": {"algorithm": algorithm, "episodes": 64, "batch": 64}})
 
-
-def test_an_unstable_last_gain_is_not_converged_and_the_best_stabilizing_one_is_kept() -> None:
-    """The double integrator at dt = 0.2 (A = [[1, 0.2], [0, 1]], B = [[0.02], [0.2]],
-    Q = diag(2, 0.5), R = 0.5, x0 = (1, −0.5)) with specs/learn_lqr_reinforce.yaml's SGD
-    step 0.3, tuned for dt = 0.1: the iterates overshoot and the last gain makes A − BK
-    unstable. That is not a learned controller: ``converged`` false, ``stop_reason``
-    "unstable", exit code 3, and the result's gain is the best stabilizing iterate of the run
-    (exactly scored: a finite cost), not the unstable one."""
-    spec = yaml.safe_load((SPECS / "learn_lqr_reinforce.yaml").read_text())
-    spec["problem"].update(A=[[1.0, 0.2], [0.0, 1.0]], B=[[0.02], [0.2]],
-                           Q=[[2.0, 0.0], [0.0, 0.5]], R=[[0.5]], x0=[1.0, -0.5])
-    result = rlcli.solve(spec)
-    assert not result.converged
-    assert result.solution.stop_reason == "unstable"
-    assert result.exit_code == 3
-    assert "does not stabilize" in result.solution.message
-    e = result.solution.extras
-    K = np.asarray(e["gain"])
-    A, B = np.asarray(spec["problem"]["A"]), np.asarray(spec["problem"]["B"])
-    assert max(abs(np.linalg.eigvals(A - B @ K))) < 1
-    assert e["policy_cost"] is not None and e["policy_cost"] >= e["optimal_cost"]

@@ -89,7 +89,8 @@ TUNED: dict[str, dict[str, Any]] = {
     "*": DEFAULTS,
     "cartpole": {**DEFAULTS, "envs": 8, "rollout_steps": 32, "minibatch": 256,
                  "gae_lambda": 0.8, "discount": 0.98, "epochs": 20,
-                 "learning_rate": {"kind": "linear", "start": 1e-3, "end": 1e-6}},
+                 "learning_rate": {"kind": "linear", "start": 1e-3, "end": 1e-6},
+                 "clip": {"kind": "linear", "start": 0.2, "end": 0.0}},
     "pendulum": {**DEFAULTS, "envs": 4, "rollout_steps": 1024, "minibatch": 64,
                  "gae_lambda": 0.95, "discount": 0.9, "epochs": 10, "learning_rate": 1e-3},
     # No Zoo entry: rlcli's own, measured (README): σ = e⁻¹ at the start keeps the balancing
@@ -142,8 +143,9 @@ def train(env: AnyEnvironment, config: Any, rng: np.random.Generator,
     first = env.reset(env.starts(rng, E))
     draws = tuple(d.reshape(updates, T, E, -1) for d in env.draws(rng, updates * T, E))
     rates = compiled.step_sizes(config.learning_rate, updates)
+    clips = compiled.step_sizes(config.clip, updates)
     gamma = float(config.discount or env.model.discount)
-    lam, clip = float(config.gae_lambda), float(config.clip)
+    lam = float(config.gae_lambda)
     samples = T * E
     minibatch = min(config.minibatch, samples)
     minibatches = max(1, samples // minibatch)
@@ -172,7 +174,7 @@ def train(env: AnyEnvironment, config: Any, rng: np.random.Generator,
             return jax.random.categorical(k, out)
         return out + jnp.exp(p["log_std"]) * jax.random.normal(k, out.shape)
 
-    def loss(p: Any, batch: dict[str, Any]) -> tuple[Any, dict[str, Any]]:
+    def loss(p: Any, batch: dict[str, Any], clip: Any) -> tuple[Any, dict[str, Any]]:
         logp, entropy = log_prob(p, batch["obs"], batch["action"])
         log_ratio = logp - batch["logp"]
         ratio = jnp.exp(log_ratio)
@@ -188,11 +190,11 @@ def train(env: AnyEnvironment, config: Any, rng: np.random.Generator,
                        "clip_fraction": (jnp.abs(ratio - 1) > clip).mean()}
 
     def sgd_step(carry: Any, batch: dict[str, Any]) -> tuple[Any, Any]:
-        p, opt, rate = carry
-        grads, stats = jax.grad(loss, has_aux=True)(p, batch)
+        p, opt, rate, clip = carry
+        grads, stats = jax.grad(loss, has_aux=True)(p, batch, clip)
         step, opt = adam.update(grads, opt, p)
         p = jax.tree_util.tree_map(lambda w, s: w - rate * s, p, step)
-        return (p, opt, rate), stats
+        return (p, opt, rate, clip), stats
 
     def env_step(carry: Any, xs: Any) -> tuple[Any, Any]:
         state, p, k = carry
@@ -206,7 +208,7 @@ def train(env: AnyEnvironment, config: Any, rng: np.random.Generator,
 
     def update(carry: Any, xs: Any) -> tuple[Any, Any]:
         state, p, opt, k = carry
-        starts, noise, rate = xs
+        starts, noise, rate, clip = xs
         (state, _, k), (t, logp) = lax.scan(env_step, (state, p, k), (starts, noise))
         values = jax.vmap(lambda o: value(p, o))(t.obs)
         next_values = jax.vmap(lambda o: value(p, o))(t.next_obs)
@@ -225,14 +227,14 @@ def train(env: AnyEnvironment, config: Any, rng: np.random.Generator,
             return lax.scan(sgd_step, c, shuffled)
 
         k, sub = jax.random.split(k)
-        (p, opt, _), stats = lax.scan(epoch, (p, opt, rate),
-                                      jax.random.split(sub, config.epochs))
+        (p, opt, _, _), stats = lax.scan(epoch, (p, opt, rate, clip),
+                                         jax.random.split(sub, config.epochs))
         log = {**compiled.episode_log(t),
                **{name: v[-1].mean() for name, v in stats.items()}}  # the last epoch's
         return (state, p, opt, k), log
 
     run = compiled.train_loop(rt, update, (first, params, adam.init(params), key),
-                              (*draws, rates))
+                              (*draws, rates, clips))
     trained, log = run.carry[1], run.log
     returns, undiscounted = compiled.curve_of(log)
     policy = env.policy("logits" if discrete else "mean", compiled.to_numpy(trained["actor"]),

@@ -4,11 +4,14 @@ Konda & Tsitsiklis 2000).
 The critic V_φ (a table on a finite MDP, xᵀPx + c on lqr) supplies the advantage the actor
 follows, ĝ = (1/|D|) Σ_τ Σ_k γ^k Â_k ∇_θ ln π_θ(u_k | x_k) (3.154):
 
+- ``critic: td`` (the default; the one-step actor-critic of Sutton & Barto §13.5): the TD
+  residual Â_k = δ_k = r_k + γV_φ(x_{k+1}) − V_φ(x_k) (3.170) (V = 0 after a termination),
+  and V_φ is regressed on the TD targets r_k + γV_φ(x_{k+1}): lower variance, biased while
+  V_φ is wrong;
 - ``critic: monte_carlo`` (Algorithm 4 as printed): Â_k = G_k − V_φ(x_k), and V_φ is then
-  regressed on the Monte Carlo returns G_k (line 12);
-- ``critic: td``: the one-step TD residual Â_k = δ_k = r_k + γV_φ(x_{k+1}) − V_φ(x_k) (3.170)
-  (V = 0 after a termination), and V_φ is regressed on the TD targets r_k + γV_φ(x_{k+1}):
-  lower variance, biased while V_φ is wrong.
+  regressed on the Monte Carlo returns G_k (line 12) — the same estimator as ``reinforce``
+  with ``baseline: value``, which is why it is not the default: the two names would be one
+  algorithm.
 """
 
 from __future__ import annotations
@@ -29,9 +32,10 @@ class Config(GradientConfig, CriticRate):
     """Actor-critic (Algorithm 4)."""
 
     algorithm: Literal["actor_critic"]
-    critic: Literal["monte_carlo", "td"] = Field(
-        "monte_carlo", description="monte_carlo: Algorithm 4 (advantage G_k − V(x_k)); td: the "
-                                   "one-step TD residual as the advantage.")
+    critic: Literal["td", "monte_carlo"] = Field(
+        "td", description="td: the one-step TD residual r + γV(x') − V(x) as the advantage; "
+                          "monte_carlo: Algorithm 4 as printed (advantage G_k − V(x_k), "
+                          "reinforce's value baseline).")
 
 
 def setup(ctx: Context, agent: Agent) -> None:

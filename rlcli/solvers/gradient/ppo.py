@@ -29,9 +29,11 @@ from dataclasses import replace
 from typing import Annotated, Any, Literal
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from ...errors import Issue, SpecError
+from ...schedules import ConstantSchedule, Schedule, check_range
+from ...schedules import value as schedule_value
 from ...spec import Real
 from ..base import FINITE, LQ, Solution, Task
 from ..deep import driver as deep
@@ -50,7 +52,10 @@ class Config(GradientConfig, CriticRate, NetworkKeys):
     gae_lambda: Annotated[Real, Field(ge=0.0, le=1.0)] = Field(
         0.95, description="λ ∈ [0, 1] of GAE (3.169): 0 the TD residual, 1 the Monte Carlo "
                           "advantage.")
-    clip: Annotated[Real, Field(gt=0.0)] = Field(0.2, description="ε > 0 of clip(l, ε) (3.175).")
+    clip: Schedule = Field(
+        ConstantSchedule(kind="constant", value=0.2),
+        description="ε > 0 of clip(l, ε) (3.175): a number, or a schedule over the budget "
+                    "(which may fall to 0: ε is taken before each update, never at the end).")
     epochs: Annotated[int, Field(ge=1, le=1000, strict=True)] = Field(
         10, description="Passes over each batch.")
     minibatch: Annotated[int, Field(ge=1, strict=True)] = Field(
@@ -60,6 +65,15 @@ class Config(GradientConfig, CriticRate, NetworkKeys):
     entropy_coef: Annotated[Real, Field(ge=0.0)] = Field(
         0.0, description="Weight of the entropy bonus H(π(· | x)).")
     normalize_advantages: bool = Field(True, description="Â to mean 0, std 1 per batch.")
+
+    @field_validator("clip")
+    @classmethod
+    def _clip_range(cls, v: Any) -> Any:
+        check_range(v, 0.0, float("inf"), open_low=False, what="clip")
+        first = v.value if v.kind == "constant" else v.start
+        if first <= 0:
+            raise ValueError("clip must start above 0 (ε = 0 allows no change of the policy)")
+        return v
 
 
 def surrogate_weights(ratio: np.ndarray, advantages: np.ndarray, clip: float) -> np.ndarray:
@@ -92,6 +106,8 @@ def improve(ctx: Context, agent: Agent, batch: Batch) -> Improvement:
     n = len(A)
     g0 = policy.score(agent.theta, x, u, A) / max(n, 1)  # ∇L at θ_old: every ratio is 1
     size = min(config.minibatch, n)
+    done = agent.steps if ctx.by_steps else agent.episodes
+    clip = schedule_value(config.clip, done, ctx.total)
     clipped = 0.0
     for _ in range(config.epochs):
         order = agent.rng.permutation(n)
@@ -99,9 +115,9 @@ def improve(ctx: Context, agent: Agent, batch: Batch) -> Improvement:
         for start in range(0, n, size):
             mb = order[start:start + size]
             ratio = np.exp(policy.log_prob(policy.dist(agent.theta), x[mb], u[mb]) - old[mb])
-            clipped += float((np.abs(ratio - 1.0) > config.clip).sum())
+            clipped += float((np.abs(ratio - 1.0) > clip).sum())
             g = policy.score(agent.theta, x[mb], u[mb],
-                             surrogate_weights(ratio, A[mb], config.clip))
+                             surrogate_weights(ratio, A[mb], clip))
             if config.entropy_coef:
                 g = g + config.entropy_coef * policy.entropy_gradient(
                     agent.theta, x[mb], np.ones(len(mb)))

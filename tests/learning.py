@@ -1,0 +1,48 @@
+"""What the learning tests share: many seeds of a spec trained the way a user trains them (the
+command line, one process per core), and their claims stated as statistics.
+
+A learning claim must hold on any machine, and XLA compiles different CPU code per instruction
+set, so the same seed trains a different network on another CPU. So a test asserts a success
+count or a quantile over several seeds, with the threshold justified in its docstring from the
+spread that ``benchmarks/robustness.py`` measured over 16 seeds under two instruction sets, and
+``.ci/run`` runs the deep learning tests again under ``XLA_FLAGS=--xla_cpu_max_isa=AVX2``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[1]
+SPECS = ROOT / "specs"
+
+
+def seed_runs(spec: Path | dict[str, Any], tmp_path: Path, seeds: int,
+              *sets: str) -> list[dict[str, Any]]:
+    """``rlcli solve SPEC --set solver.seeds=N --json`` in a fresh process (so the deep seeds
+    train in one worker process per core, as they do for a user): each seed's measures."""
+    if isinstance(spec, dict):
+        path = tmp_path / "spec.json"
+        path.write_text(json.dumps(spec))
+        spec = path
+    command = [sys.executable, "-m", "rlcli", "solve", str(spec), "--json", "--quiet",
+               "--set", f"solver.seeds={seeds}"]
+    for setting in sets:
+        command += ["--set", setting]
+    done = subprocess.run(command, capture_output=True, text=True, cwd=ROOT, timeout=3600,
+                          env=dict(os.environ))
+    assert done.returncode in (0, 4), done.stderr[-2000:]
+    runs: list[dict[str, Any]] = json.loads(done.stdout)["seeds"]["runs"]
+    assert len(runs) == seeds
+    return runs
+
+
+def passing(runs: list[dict[str, Any]], key: str, at_least: float) -> tuple[int, list[Any]]:
+    """How many seeds have ``key`` ≥ ``at_least`` (None counts as failing), and the values."""
+    values = [r[key] for r in runs]
+    return sum(v is not None and v >= at_least for v in values), values
+
