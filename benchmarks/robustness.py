@@ -64,6 +64,8 @@ CASES: dict[str, Case] = {
     "ppo_pendulum": Case("pendulum_ppo.yaml", "undiscounted_return", -200, 14),
     "ppo_rotary_balance": Case("rotary_pendulum_balance.yaml", "success_fraction", 1.0, 14,
                                sets=("solver.algorithm=ppo",)),
+    "ppo_rotary_swing_up": Case("rotary_pendulum_swing_up.yaml", "success_fraction", 1.0, 14,
+                                sets=("solver.algorithm=ppo",)),
     "sac_pendulum": Case("pendulum_sac.yaml", "undiscounted_return", -200, 14),
     "td3_pendulum": Case("pendulum_td3.yaml", "undiscounted_return", -200, 14),
     "ddpg_pendulum": Case("pendulum_ddpg.yaml", "undiscounted_return", -200, 12),
@@ -97,7 +99,9 @@ CASES: dict[str, Case] = {
                                      "optimality_ratio", 0.9, median=True),
     "q_lambda_frozen_lake": Case("learn_frozen_lake_q_lambda.yaml", "optimality_ratio", 0.9,
                                  median=True),
-    "q_learning_cliff": Case("learn_cliff_walking_q_learning.yaml", "optimality_ratio", 1.0,
+    # V* < 0 here, so a ratio to it would reward worse policies: the share of states where
+    # the greedy policy is optimal instead
+    "q_learning_cliff": Case("learn_cliff_walking_q_learning.yaml", "optimal_fraction", 1.0,
                              median=True),
 }
 
@@ -124,9 +128,9 @@ def seed_measures(result: dict[str, Any], measure: str) -> list[float]:
 def run_case(case: Case, seeds: int, isa: str, cache: Path,
              extra: tuple[str, ...] = ()) -> dict[str, Any]:
     command = [sys.executable, "-m", "rlcli", "solve", str(SPECS / case.spec), "--json",
-               "--quiet", "--set", f"solver.seeds={seeds}"]
-    for setting in (*case.sets, *extra):
-        command += ["--set", setting]
+               "--quiet"]
+    for setting in (*case.sets, *extra, f"solver.seeds={seeds}"):  # seeds last: a case may
+        command += ["--set", setting]                                # replace the solver
     start = time.perf_counter()
     done = subprocess.run(command, capture_output=True, text=True, env=environment(isa, cache),
                           cwd=ROOT)

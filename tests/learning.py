@@ -3,14 +3,22 @@ command line, one process per core), and their claims stated as statistics.
 
 A learning claim must hold on any machine, and XLA compiles different CPU code per instruction
 set, so the same seed trains a different network on another CPU. So a test asserts a success
-count or a quantile over several seeds, with the threshold justified in its docstring from the
-spread that ``benchmarks/robustness.py`` measured over 16 seeds under two instruction sets, and
-``.ci/run`` runs the deep learning tests again under ``XLA_FLAGS=--xla_cpu_max_isa=AVX2``.
+count (or a quantile) over several seeds, and ``.ci/run`` runs the deep learning tests again
+under ``XLA_FLAGS=--xla_cpu_max_isa=AVX2``.
+
+The count a test asks for comes from a measurement, by one rule (``required``): where
+``benchmarks/robustness.py`` saw ``failures`` of ``measured`` seeds miss the threshold (16 seeds
+under each of two instruction sets; 16 only, when both gave the same networks), a seed is taken
+to fail with probability p = (failures + 1)/(measured + 2) (Laplace's rule: never 0), and the
+test asks for the most passing seeds that p still reaches with probability ≥ 99 %. A test run
+on another CPU then fails by chance about once in a hundred or less, while a learner that does
+not learn fails it every time.
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
 import subprocess
 import sys
@@ -46,3 +54,17 @@ def passing(runs: list[dict[str, Any]], key: str, at_least: float) -> tuple[int,
     values = [r[key] for r in runs]
     return sum(v is not None and v >= at_least for v in values), values
 
+
+
+def required(seeds: int, failures: int, measured: int, risk: float = 0.01) -> int:
+    """How many of ``seeds`` seeds a test asks to pass, given ``failures`` of ``measured``
+    seeds measured to fail: the largest k with P(fewer than k pass) ≤ ``risk`` when each seed
+    fails independently with probability (failures + 1)/(measured + 2)."""
+    p = (failures + 1) / (measured + 2)
+
+    def at_least(k: int) -> float:  # P(at least k of ``seeds`` fail)
+        return sum(math.comb(seeds, j) * p**j * (1 - p) ** (seeds - j)
+                   for j in range(k, seeds + 1))
+
+    allowed = next(a for a in range(seeds + 1) if at_least(a + 1) <= risk)
+    return seeds - allowed

@@ -1,6 +1,6 @@
 """DDPG (rlcli/solvers/deep/ddpg.py, the kernel of deterministic.py with one critic, no delay
-and no smoothing; its pieces are tested in test_deep_td3.py): a smoke-level learning test on
-the pendulum — it clearly improves on its untrained policy."""
+and no smoothing; its pieces are tested in test_deep_td3.py): it swings the pendulum up on most
+seeds."""
 
 from __future__ import annotations
 
@@ -11,7 +11,8 @@ import pytest
 
 pytest.importorskip("jax")
 
-import rlcli
+from learning import passing, required, seed_runs
+
 from rlcli.continuous import rollout
 from rlcli.networks import NetworkPolicy, init_mlp
 from rlcli.problems.pendulum import PendulumProblem, build
@@ -31,14 +32,15 @@ def untrained_return() -> float:
                  ["mean_undiscounted_return"])
 
 
-def test_ddpg_improves_clearly_on_its_untrained_policy_on_the_pendulum() -> None:
-    """specs/pendulum_ddpg.yaml: DDPG, the Zoo's Pendulum-v1 settings (γ 0.98, lr 1e-3, noise 0.1) with [64, 64]
-    networks, learning_starts 1,000 and 6,000 steps, one seed. The untrained actor scores about
-    −1,200 (it barely pushes); a policy that swings up from most starts scores above −600. In
-    development DDPG reached −158 here (and −147 on a second seed) (a smoke test: the gate is loose on purpose, DDPG
-    is known to be brittle across seeds — Fujimoto et al. 2018 §6)."""
-    r = rlcli.solve(SPECS / "pendulum_ddpg.yaml")
-    trained = r.solution.extras["evaluation"]["mean_undiscounted_return"]
+@pytest.mark.learning
+def test_ddpg_swings_the_pendulum_up_on_most_seeds(tmp_path: Path) -> None:
+    """specs/pendulum_ddpg.yaml: DDPG, the Zoo's Pendulum-v1 settings (γ 0.98, lr 1e-3, noise
+    0.1) with [64, 64] networks, learning_starts 1,000 and 6,000 steps. The untrained actor
+    scores about −1,200 (it barely pushes). benchmarks/robustness.py: 14 of 16 seeds ≥ −200
+    (median −147, the worst −413; the same networks under AVX-512 and AVX2), so 2 failures in
+    16: DDPG is known to be brittle across seeds (Fujimoto et al. 2018 §6)."""
     before = untrained_return()
     assert before < -1000
-    assert trained > -600 and trained > before + 500, (trained, before)
+    runs = seed_runs(SPECS / "pendulum_ddpg.yaml", tmp_path, 16)
+    passed, returns = passing(runs, "undiscounted_return", -200)
+    assert passed >= required(16, failures=2, measured=16), returns

@@ -1,7 +1,7 @@
 """DQN (rlcli/solvers/deep/dqn.py): the double and plain targets, the Huber and squared losses
 and the minibatch loss of (3.126) against hand computations on a tiny batch, the ε schedule,
 the Polyak target update, the step-size schedules, the tuned defaults, and the issue's targets
-over fixed seeds: it balances the cart-pole and solves Frozen Lake 4×4 (≈ 50 s and ≈ 10 s)."""
+as counts over seeds (tests/learning.py): it balances the cart-pole and solves Frozen Lake 4×4."""
 
 from __future__ import annotations
 
@@ -17,6 +17,8 @@ import rlcli
 from rlcli.errors import SpecError
 from rlcli.solvers.deep import compiled, dqn, replay, runtime
 from rlcli.solvers.deep.settings import tuned
+
+from learning import passing, required, seed_runs
 
 jax, jnp, _ = runtime.modules("test")
 SPECS = Path(__file__).resolve().parent.parent / "specs"
@@ -164,32 +166,28 @@ def test_training_is_seeded() -> None:
     assert a.solution.extras["network"]["head"] == "q"
 
 
-# The issue's target: DQN balances the cart-pole (evaluation return ≥ 475 of 500 on each seed),
-# through specs/cartpole_dqn.yaml with 2 seeds (seeds 0 and 1 of its seed 0) at rlcli's tuned
-# cart-pole default: CleanRL's dqn_jax.py CartPole-v1 settings (5·10⁵ steps) with the step size
-# annealed linearly from 2.5e-4 to 0 (TUNED in rlcli/solvers/deep/dqn.py). Measured on this
-# 2-core machine while another training ran: 500.0 on each of seeds 0–3; ≈ 35 s of training per
-# seed, the 2 seeds in parallel, compile ≈ 7 s cold / 1 s cached, ≈ 50 s for the test.
-# Alternatives measured on seeds 0 and 1 (why this one): the Zoo's CartPole-v1 entry (5·10⁴
-# steps) 500, 127; the Zoo's with α annealed to 0: 239, 500; CleanRL's with a constant α: 485,
-# 500; annealed at half the budget (2.5·10⁵ steps): 495, 500 (seeds 2, 3: 445, 434). The
-# threshold is the issue's (95 % of the 500-step limit); the annealed runs all reach 500.
-def test_balances_the_cartpole() -> None:
-    r = rlcli.solve(SPECS / "cartpole_dqn.yaml", overrides=["solver.seeds=2"])
-    runs = r.solution.extras["seeds"]["runs"]
-    assert [run["undiscounted_return"] >= 475 for run in runs] == [True, True], runs
+@pytest.mark.learning
+def test_balances_the_cartpole(tmp_path: Path) -> None:
+    """specs/cartpole_dqn.yaml at rlcli's tuned cart-pole default: CleanRL's dqn_jax.py
+    CartPole-v1 settings (5·10⁵ steps) with the step size annealed linearly from 2.5e-4 to 0
+    (TUNED in rlcli/solvers/deep/dqn.py); seeds whose greedy policy scores ≥ 475 of 500 (95 %
+    of the time limit). 8 seeds (≈ 35 s of training each). benchmarks/robustness.py: 15 of
+    16 seeds (the other 470; the same networks under AVX-512 and AVX2), so 1 failure in 16. (In development the Zoo's CartPole-v1 entry, 5·10⁴ steps, gave 500 and 127
+    on two seeds; CleanRL's with a constant step size 485 and 500.)"""
+    runs = seed_runs(SPECS / "cartpole_dqn.yaml", tmp_path, 8)
+    passed, returns = passing(runs, "undiscounted_return", 475)
+    assert passed >= required(8, failures=1, measured=16), returns
 
 
-# The issue's finite-MDP target: on Frozen Lake 4×4 (slippery, γ = 0.99, one-hot states,
-# episodes cut at 100 steps) the greedy policy's exact value at the start is ≥ 0.9·V* on each of
-# 2 seeds, at rlcli's own gridworld default (TUNED: 5·10⁴ steps, α linear from 10⁻³ to 0,
-# batch 128, a target copy every 500 steps, ε from 1 to 0.05 over half the budget, one [64]
-# ReLU layer). Measured: optimality ratio 1.0 (the optimal policy) on each of seeds 0–7; at
-# 3·10⁴ and 2·10⁴ steps 7 of 8 seeds ≥ 0.9. SB3's defaults: 0.03 and 0 (2·10⁴ steps).
-# ≈ 4 s of training per seed, ≈ 8 s for the test cached, ≈ 15 s cold.
-def test_solves_frozen_lake() -> None:
-    r = rlcli.solve({"seed": 0, "problem": {"kind": "gridworld", "preset": "frozen_lake_4x4",
-                                            "discount": 0.99},
-                     "solver": {"algorithm": "dqn", "max_steps": 100, "seeds": 2}})
-    runs = r.solution.extras["seeds"]["runs"]
-    assert [run["optimality_ratio"] >= 0.9 for run in runs] == [True, True], runs
+@pytest.mark.learning
+def test_solves_frozen_lake(tmp_path: Path) -> None:
+    """Frozen Lake 4×4 (slippery, γ = 0.99, one-hot states, episodes cut at 100 steps) at
+    rlcli's own gridworld default (TUNED: 5·10⁴ steps, α linear from 10⁻³ to 0, batch 128, a
+    target copy every 500 steps, ε from 1 to 0.05 over half the budget, one [64] ReLU layer):
+    seeds whose greedy policy is worth ≥ 0.9·V* at the start, exactly. (SB3's defaults reach
+    0.03 and 0 at 2·10⁴ steps.) benchmarks/robustness.py: DQN_FL_MEASURED."""
+    runs = seed_runs({"problem": {"kind": "gridworld", "preset": "frozen_lake_4x4",
+                                  "discount": 0.99},
+                      "solver": {"algorithm": "dqn", "max_steps": 100}}, tmp_path, 16)
+    passed, ratios = passing(runs, "optimality_ratio", 0.9)
+    assert passed >= required(16, failures=DQN_FL_FAILURES, measured=32), ratios

@@ -18,6 +18,8 @@ import rlcli.errors  # noqa: E402
 from rlcli import api  # noqa: E402
 from rlcli.solvers.deep.driver import environment  # noqa: E402
 
+from learning import passing, required, seed_runs  # noqa: E402
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
@@ -139,20 +141,28 @@ def test_a_key_that_would_be_ignored_is_refused(tmp_path: Path, problem: dict[st
     assert (f"solver.{key}" if key else "solver:") in text and message in text, text
 
 
+@pytest.mark.learning
 def test_ppo_learns_frozen_lake_with_a_network(tmp_path: Path) -> None:
-    """ppo with `network:` on a finite MDP trains a network on one-hot states; its greedy
-    policy, valued exactly, is worth ≥ 0.9 V*(p(x0)) for each seed (with the grid worlds'
-    entropy bonus 0.05: 0.982 of V* = 0.542 on each of 8 seeds at 10^5 steps, about 2 s a
-    seed; without it 0.35–0.98)."""
+    """ppo with `network:` on a finite MDP trains a network on one-hot states (the grid
+    worlds' entropy bonus 0.05, 10^5 steps): seeds whose greedy policy, valued exactly, is
+    worth ≥ 0.9 V*(p(x0)). benchmarks/robustness.py: PPO_FL_MEASURED."""
+    runs = seed_runs({"problem": {"kind": "gridworld", "preset": "frozen_lake_4x4",
+                                  "discount": 0.99},
+                      "solver": {"algorithm": "ppo", "network": {"hidden": [64, 64]},
+                                 "steps": 100_000, "max_steps": 100}}, tmp_path, 16)
+    passed, ratios = passing(runs, "optimality_ratio", 0.9)
+    assert passed >= required(16, failures=PPO_FL_FAILURES, measured=32), ratios
+
+
+def test_ppo_with_a_network_gives_a_finite_mdps_result(tmp_path: Path) -> None:
     spec = tmp_path / "spec.yaml"
     spec.write_text(json.dumps({
         "problem": {"kind": "gridworld", "preset": "frozen_lake_4x4", "discount": 0.99},
-        "solver": {"algorithm": "ppo", "network": {"hidden": [64, 64]}, "steps": 100_000,
-                   "max_steps": 100, "seeds": 2}}))
+        "solver": {"algorithm": "ppo", "network": {"hidden": [16]}, "steps": 2048,
+                   "max_steps": 100}}))
     result = json.loads(rlcli.solve(str(spec)).to_json())
-    ratios = [r["optimality_ratio"] for r in result["seeds"]["runs"]]
-    assert all(r >= 0.9 for r in ratios), ratios
     assert result["problem"] == "gridworld" and len(result["policy"]) == 16
+    assert 0 <= result["optimality_ratio"] <= 1 + 1e-12
 
 
 @pytest.mark.filterwarnings("ignore::DeprecationWarning")

@@ -2,11 +2,13 @@
 (rlcli.networks), and what every deep result shares: scored in numpy, run by ``simulate``
 without JAX, reproducible from the seed.
 
-The learning tests run the issue's tasks at RL Baselines3 Zoo's budgets (10^5 steps) on fixed
-seeds; each takes 10–25 s here. Their thresholds are the issue's (cart-pole: evaluation
-return ≥ 475 of 500; pendulum ≥ −200, Gymnasium's swing-up reward; the rotary pendulum held
-upright in every episode), met by every seed, not by the mean: measured, cart-pole seeds reach
-500, the pendulum's −172 and −175, the rotary pendulum's −6.2 and −5.7 with 100% success.
+The learning tests (``-m learning``) run the issue's tasks at RL Baselines3 Zoo's budgets
+(10^5 steps) on 16 seeds, in one process per core as a user runs them (about a minute each
+here), and assert how many seeds reach the task's threshold (cart-pole: evaluation return
+≥ 475 of 500; pendulum ≥ −200, Gymnasium's swing-up reward; the rotary pendulum held upright
+in every episode), as many as ``learning.required`` derives from the failures that
+``benchmarks/robustness.py`` measured over 16 seeds under two instruction sets: a seed trains a
+different network on another CPU, so no particular seed's result is asserted.
 """
 
 from __future__ import annotations
@@ -22,6 +24,8 @@ import numpy as np
 import pytest
 
 jax = pytest.importorskip("jax")
+
+from learning import SPECS, passing, required, seed_runs  # noqa: E402
 
 import rlcli  # noqa: E402
 from rlcli import api  # noqa: E402
@@ -154,31 +158,39 @@ def test_sixteen_seeds_networks_initialize_and_run_under_a_timeout() -> None:
 
 # --- learning -----------------------------------------------------------------------------------
 
+@pytest.mark.learning
 def test_ppo_balances_the_cartpole(tmp_path: Path) -> None:
-    """The Zoo's CartPole-v1 settings and budget (10^5 steps); every seed ≥ 475 of 500."""
-    result = solve(tmp_path, {"kind": "cartpole"}, {"algorithm": "ppo", "seeds": 2})
-    runs = result["seeds"]["runs"]
-    assert [r["undiscounted_return"] >= 475 for r in runs] == [True, True], runs
-    assert result["evaluation"]["success_fraction"] == 1.0
-    assert result["steps"] == 99_840  # 390 updates of 8 environments × 32 steps
+    """The Zoo's CartPole-v1 settings and budget (10^5 steps, the clip range annealed to 0):
+    seeds scoring ≥ 475 of 500. benchmarks/robustness.py: 16 of 16 natively (AVX-512) and 16
+    of 16 under AVX2 (the worst 496.8), so 0 failures in 32 (without the clip annealing: 14
+    and 16 of 16, the worst 231)."""
+    runs = seed_runs(SPECS / "cartpole_ppo.yaml", tmp_path, 16)
+    passed, returns = passing(runs, "undiscounted_return", 475)
+    assert passed >= required(16, failures=0, measured=32), returns
 
 
+@pytest.mark.learning
 def test_ppo_swings_the_pendulum_up(tmp_path: Path) -> None:
     """Gymnasium's Pendulum-v1 (rlcli's pendulum is it step for step) at the Zoo's 10^5
-    steps; every seed's undiscounted evaluation return ≥ −200 (measured −172 and −175)."""
-    result = solve(tmp_path, {"kind": "pendulum"}, {"algorithm": "ppo", "seeds": 2})
-    runs = result["seeds"]["runs"]
-    assert [r["undiscounted_return"] >= -200 for r in runs] == [True, True], runs
-    assert "std" in result  # the Gaussian's learned σ
+    steps: seeds whose undiscounted evaluation return is ≥ −200, and the median seed's.
+    benchmarks/robustness.py: 14 of 16 natively, 15 of 16 under AVX2 (medians −179, the worst
+    −241), so 3 failures in 32."""
+    runs = seed_runs(SPECS / "pendulum_ppo.yaml", tmp_path, 16)
+    passed, returns = passing(runs, "undiscounted_return", -200)
+    assert passed >= required(16, failures=3, measured=32), returns
+    assert np.median(returns) >= -200, returns
 
 
+@pytest.mark.learning
 def test_ppo_balances_the_rotary_pendulum(tmp_path: Path) -> None:
-    """The chapter's Example 3.3, balance task: every episode ends upright and still (the LQR
-    reference does too; the network costs more torque: measured −6.2 against LQR's −0.47)."""
-    result = solve(tmp_path, {"kind": "rotary_pendulum", "task": "balance"},
-                   {"algorithm": "ppo", "seeds": 2})
-    assert result["seeds"]["success_fraction"]["min"] == 1.0, result["seeds"]
-    assert result["references"]["local_lqr"]["success_fraction"] == 1.0
+    """The chapter's Example 3.3, balance task: seeds that hold every evaluation episode
+    upright and still (the LQR reference does). benchmarks/robustness.py: 16 of 16 natively
+    and 16 of 16 under AVX2 at rlcli's ln σ0 = −0.5 (at −1, the earlier default, 13 and 13),
+    so 0 failures in 32."""
+    runs = seed_runs(SPECS / "rotary_pendulum_balance.yaml", tmp_path, 16,
+                     "solver.algorithm=ppo")
+    passed, fractions = passing(runs, "success_fraction", 1.0)
+    assert passed >= required(16, failures=0, measured=32), fractions
 
 
 # --- a result's network, anywhere ---------------------------------------------------------------

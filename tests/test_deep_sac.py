@@ -12,6 +12,8 @@ import pytest
 
 pytest.importorskip("jax")
 
+from learning import passing, required, seed_runs
+
 import rlcli
 from rlcli.solvers.deep import runtime
 from rlcli.solvers.deep.compiled import polyak
@@ -111,22 +113,19 @@ def test_schedule_divides_the_budget_into_logging_points() -> None:
     assert schedule(50, 1) == (50, 1)
 
 
-def test_sac_balances_the_pendulum_within_the_zoo_budget() -> None:
+@pytest.mark.learning
+def test_sac_swings_the_pendulum_up_within_the_zoo_budget(tmp_path: Path) -> None:
     """specs/pendulum_sac.yaml: SAC with the Zoo's Pendulum-v1 settings (lr 1e-3, the rest
-    Stable-Baselines3's) but [64, 64] networks and 5,000 of the Zoo's 20,000 steps, 2 seeds.
-    Both seeds' deterministic policies score a mean undiscounted return ≥ −200 over the 100
+    Stable-Baselines3's) but [64, 64] networks and 10,000 of the Zoo's 20,000 steps: seeds
+    whose deterministic policy scores a mean undiscounted return ≥ −200 over the 100
     evaluation episodes (Gymnasium's Pendulum-v1 is 'solved' near −150 to −200 from random
-    starts; an untrained or random policy scores about −1,200). The spec's seed passes with a
-    margin (−147 and −147); in development the learners of run seeds 0, 1, 2 at 5,000 steps
-    scored −147, −147 | −358, −154 | −146, −144: about 1 in 6 lands near −350 (a policy that
-    misses the swing-up from some starts), at 8,000 steps too (−347 once in 6), and 4,000 steps
-    already fail one seed in 4 (−267) — so 5,000 is the smallest budget tried that passes."""
-    r = rlcli.solve(SPECS / "pendulum_sac.yaml")
-    returns = [run["undiscounted_return"] for run in r.solution.extras["seeds"]["runs"]]
-    assert len(returns) == 2
-    assert min(returns) >= -200, returns
-    assert r.solution.extras["evaluation"]["mean_undiscounted_return"] >= -200
-    assert r.solution.extras["network"]["head"] == "tanh"
+    starts; an untrained or random policy scores about −1,200; a seed that misses the swing-up
+    from some starts lands near −300 to −470). benchmarks/robustness.py: 15 of 16 seeds
+    (median −148, the worst −302; at 5,000 steps 13 of 16 with the same networks under AVX-512
+    and AVX2), so 1 failure in 16."""
+    runs = seed_runs(SPECS / "pendulum_sac.yaml", tmp_path, 16)
+    passed, returns = passing(runs, "undiscounted_return", -200)
+    assert passed >= required(16, failures=1, measured=16), returns
 
 
 def test_same_seed_same_policy_and_another_seed_another() -> None:

@@ -11,7 +11,8 @@ import pytest
 
 pytest.importorskip("jax")
 
-import rlcli
+from learning import passing, required, seed_runs
+
 from rlcli.problems.pendulum import PendulumProblem, build
 from rlcli.solvers.deep import ddpg, runtime, td3
 from rlcli.solvers.deep.deterministic import (
@@ -105,16 +106,15 @@ def test_ddpg_tuned_table_is_the_zoo_td3_entries() -> None:
     assert td3.TUNED["pendulum"]["learning_starts"] == 10_000
 
 
-def test_td3_balances_the_pendulum_within_the_zoo_budget() -> None:
+@pytest.mark.learning
+def test_td3_swings_the_pendulum_up_within_the_zoo_budget(tmp_path: Path) -> None:
     """specs/pendulum_td3.yaml: TD3 with the Zoo's Pendulum-v1 settings (γ 0.98, lr 1e-3,
-    noise 0.1) but [64, 64] networks, learning_starts 1,000 (the Zoo's 10,000 is half its
-    budget) and 10,000 steps, 2 seeds: both seeds' deterministic policies score a mean
-    undiscounted return ≥ −200 over the 100 evaluation episodes (an untrained policy: about
-    −1,200). The spec's seed scores −170 and −146; in development run seeds 0, 1, 2 at
-    10,000 steps scored −170, −146 | −155, −153 | −146, −232, and at 8,000 steps −158, −161 |
-    −161, −538 | −155, −154 — 10,000 is the smallest budget tried whose seeds 0 and 1 all pass."""
-    r = rlcli.solve(SPECS / "pendulum_td3.yaml")
-    returns = [run["undiscounted_return"] for run in r.solution.extras["seeds"]["runs"]]
-    assert len(returns) == 2
-    assert min(returns) >= -200, returns
-    assert r.solution.extras["evaluation"]["mean_undiscounted_return"] >= -200
+    noise 0.1) but [64, 64] networks, learning_starts 1,000 and 10,000 steps: seeds whose
+    deterministic policy scores a mean undiscounted return ≥ −200 over the 100 evaluation
+    episodes (an untrained policy: about −1,200). benchmarks/robustness.py: 14 of 16 seeds
+    (median −147; the worst −401, a policy that misses the swing-up from some starts;
+    the same networks under AVX-512 and AVX2), so 2 failures in 16. At 15,000 steps
+    12 of 16 passed: more steps do not make TD3 here more reliable."""
+    runs = seed_runs(SPECS / "pendulum_td3.yaml", tmp_path, 16)
+    passed, returns = passing(runs, "undiscounted_return", -200)
+    assert passed >= required(16, failures=2, measured=16), returns

@@ -24,7 +24,7 @@ the logits, or the mean μ_θ(x) clipped into the box.
 Tuned settings (``TUNED``) are RL Baselines3 Zoo's ``hyperparams/ppo.yml``: CartPole-v1
 (n_envs 8, n_steps 32, batch_size 256, gae_lambda 0.8, gamma 0.98, n_epochs 20, ent_coef 0,
 learning_rate lin_0.001 — here annealed to 10⁻⁶, as rlcli's step sizes are > 0 — and clip_range
-lin_0.2 — rlcli's clip stays 0.2, it does not anneal),
+lin_0.2, annealed to 0: without it 2 seeds of 16 ended below 475, the worst at 231, on one CPU),
 Pendulum-v1 (n_envs 4, n_steps 1024, gae_lambda 0.95, gamma 0.9, n_epochs 10, lr 1e-3,
 clip 0.2; the Zoo adds gSDE exploration, which rlcli does not have), Acrobot-v1 (n_envs 16, n_steps 256, gae_lambda 0.94, gamma 0.99, n_epochs 4, ent_coef 0,
 SB3's batch of 64, 10^6 steps; the Zoo normalizes observations, rlcli does not) and
@@ -32,7 +32,7 @@ MountainCarContinuous-v0 (n_envs 1, n_steps 8, batch 256, gamma 0.9999, lr 7.77e
 ent_coef 0.00429, clip 0.1, n_epochs 10, gae_lambda 0.9, max_grad_norm 5, vf_coef 0.19,
 log_std_init −3.29, 2·10^4 steps; the Zoo adds normalization and gSDE, rlcli has neither).
 The rotary pendulum and the grid worlds have no Zoo entry; their settings are rlcli's own,
-measured (``log_std_init`` −1 and learning rate 10⁻³; an entropy bonus of 0.05).
+measured (``log_std_init`` −0.5 and learning rate 10⁻³; an entropy bonus of 0.05).
 """
 
 from __future__ import annotations
@@ -93,9 +93,11 @@ TUNED: dict[str, dict[str, Any]] = {
                  "clip": {"kind": "linear", "start": 0.2, "end": 0.0}},
     "pendulum": {**DEFAULTS, "envs": 4, "rollout_steps": 1024, "minibatch": 64,
                  "gae_lambda": 0.95, "discount": 0.9, "epochs": 10, "learning_rate": 1e-3},
-    # No Zoo entry: rlcli's own, measured (README): σ = e⁻¹ at the start keeps the balancing
-    # pendulum near upright while it learns (σ = 1 let it fall and learn to hang).
-    "rotary_pendulum": {**DEFAULTS, "log_std_init": -1.0, "learning_rate": 1e-3},
+    # No Zoo entry: rlcli's own, measured by benchmarks/robustness.py on the balance task,
+    # 16 seeds: the seeds that learn to hold it upright at ln σ0 = −0.5: 16 (natively and
+    # under AVX2); at 0: 16; −1: 13 and 13; −1.5: 2; −2: 0 (with less exploration most seeds
+    # learn to let it hang); −1 with the step size annealed to 0: 4.
+    "rotary_pendulum": {**DEFAULTS, "log_std_init": -0.5, "learning_rate": 1e-3},
     # No Zoo entry: rlcli's own, measured on Frozen Lake 4×4 at 10^5 steps (one-hot states):
     # with no entropy bonus the greedy policy reached 0.35–0.98 of V* over 4 seeds (the policy
     # turned deterministic early), with 0.05 0.98 on each of 8 seeds.
