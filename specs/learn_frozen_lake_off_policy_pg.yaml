@@ -10,7 +10,7 @@ problem:
   discount: 0.99
 solver:
   algorithm: off_policy_pg
-  behavior: {kind: epsilon_soft, epsilon: 0.2}   # or any policy: kind (uniform, stochastic, ...)
+  behavior: {kind: epsilon_soft, epsilon: 0.05}  # or any policy: kind (uniform, stochastic, ...)
   max_ratio: 10.0
   baseline: value
   critic_rate: 1.0

@@ -13,12 +13,12 @@ import pytest
 
 pytest.importorskip("jax")
 
+from learning import passing, required, seed_runs
+
 import rlcli
 from rlcli.errors import SpecError
 from rlcli.solvers.deep import compiled, dqn, replay, runtime
 from rlcli.solvers.deep.settings import tuned
-
-from learning import passing, required, seed_runs
 
 jax, jnp, _ = runtime.modules("test")
 SPECS = Path(__file__).resolve().parent.parent / "specs"

@@ -13,12 +13,12 @@ import pytest
 
 jax = pytest.importorskip("jax")
 
+from learning import passing, required, seed_runs  # noqa: E402
+
 import rlcli  # noqa: E402
 import rlcli.errors  # noqa: E402
 from rlcli import api  # noqa: E402
 from rlcli.solvers.deep.driver import environment  # noqa: E402
-
-from learning import passing, required, seed_runs  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -273,3 +273,16 @@ def test_pendulum_from_zero_gain_diverges(algorithm: str) -> None:
         rlcli.solve({**PENDULUM, "seed": 0,
                      "solver": {"algorithm": algorithm, "episodes": 64, "batch": 64}})
 
+
+
+def test_off_policy_pg_learns_frozen_lake_with_its_defaults() -> None:
+    """off_policy_pg with nothing set but the budget and Gymnasium's time limit (behaviour the
+    current policy ε-softened with ε = 0.05, batches of 64, Adam at 0.05, the mean baseline):
+    the median of 8 seeds' softmax policies is worth ≥ 0.9·V*(start), exactly. Measured: 0.973
+    (7 seeds 0.970–0.977, one 0.71); with the earlier default ε = 0.2 the median was 0.82 (and
+    0.74 over 16 seeds of the shipped spec), since a wider behaviour makes the importance
+    ratios, and the estimates, noisier."""
+    e = learn(FROZEN_LAKE, {"algorithm": "off_policy_pg", "episodes": 40_000,
+                            "max_steps": 100})
+    check_finite_reference(FROZEN_LAKE, e)
+    assert median(e, "optimality_ratio") >= 0.9, e["seeds"]["optimality_ratio"]
