@@ -99,10 +99,9 @@ CASES: dict[str, Case] = {
                                      "optimality_ratio", 0.9, median=True),
     "q_lambda_frozen_lake": Case("learn_frozen_lake_q_lambda.yaml", "optimality_ratio", 0.9,
                                  median=True),
-    # V* < 0 here, so a ratio to it would reward worse policies: the share of states where
-    # the greedy policy is optimal instead
-    "q_learning_cliff": Case("learn_cliff_walking_q_learning.yaml", "optimal_fraction", 1.0,
-                             median=True),
+    # V* < 0 here, so a ratio to it would reward worse policies: the greedy policy's value at
+    # the start less V* instead (0: the optimal 13-step path along the edge)
+    "q_learning_cliff": Case("learn_cliff_walking_q_learning.yaml", "value_gap", -1e-9, 16),
 }
 
 
@@ -117,8 +116,10 @@ def environment(isa: str, cache: Path) -> dict[str, str]:
 
 def seed_measures(result: dict[str, Any], measure: str) -> list[float]:
     """Each seed's measure; a finite MDP's tabular run reports ``policy_value`` only, so its
-    ratio to V* is formed here."""
+    ratio to V* (or its gap to V*, ``value_gap``) is formed here."""
     runs = result["seeds"]["runs"]
+    if measure == "value_gap":  # V^π(p(x0)) − V*(p(x0)): 0 for an optimal policy
+        return [run["policy_value"] - result["optimal_value"] for run in runs]
     if measure == "optimality_ratio" and "optimality_ratio" not in runs[0]:
         optimal = result["optimal_value"]
         return [run["policy_value"] / optimal for run in runs]

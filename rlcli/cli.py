@@ -119,6 +119,7 @@ class _ProgressBar:
             return True
         if self.bar is not None:
             self.bar.stop()
+            self.bar = None
         self.learner = learner
         if self.clock() - self.start < 1.0:
             return False

@@ -185,9 +185,11 @@ def test_solves_frozen_lake(tmp_path: Path) -> None:
     rlcli's own gridworld default (TUNED: 5·10⁴ steps, α linear from 10⁻³ to 0, batch 128, a
     target copy every 500 steps, ε from 1 to 0.05 over half the budget, one [64] ReLU layer):
     seeds whose greedy policy is worth ≥ 0.9·V* at the start, exactly. (SB3's defaults reach
-    0.03 and 0 at 2·10⁴ steps.) benchmarks/robustness.py: DQN_FL_MEASURED."""
+    0.03 and 0 at 2·10⁴ steps in development.) benchmarks/robustness.py: 14 of 16 seeds (the
+    median optimal, the worst 0.889; the same networks under AVX-512 and AVX2), so 2 failures
+    in 16."""
     runs = seed_runs({"problem": {"kind": "gridworld", "preset": "frozen_lake_4x4",
                                   "discount": 0.99},
                       "solver": {"algorithm": "dqn", "max_steps": 100}}, tmp_path, 16)
     passed, ratios = passing(runs, "optimality_ratio", 0.9)
-    assert passed >= required(16, failures=DQN_FL_FAILURES, measured=32), ratios
+    assert passed >= required(16, failures=2, measured=16), ratios

@@ -280,18 +280,21 @@ class _Board:
         self.slots = RawArray("d", [0.0, np.nan] * seeds)
         self.steps, self.seeds, self.advance = steps, seeds, task.advance
 
-    def reporter(self, seed: int) -> Callable[[float, float | None], None]:
+    def reporter(self, seed: int, draw: bool = True) -> Callable[[float, float | None], None]:
+        """A seed's ``Runtime.report``: fills its slot, and (``draw``: in the process that
+        owns the bar, not in a worker) reports to the bar."""
+
         def report(fraction: float, latest: float | None) -> None:
             self.slots[2 * seed] = fraction
             if latest is not None:
                 self.slots[2 * seed + 1] = latest
-            self.show()
+            if draw:
+                self.show()
 
         return report
 
     def show(self) -> None:
-        """Report to the bar (in the main process; a worker's call only fills its slot)."""
-        if self.advance is None or multiprocessing.parent_process() is not None:
+        if self.advance is None:
             return
         done = sum(self.slots[0::2]) * self.steps
         latest = [v for v in self.slots[1::2] if np.isfinite(v)]
@@ -353,7 +356,7 @@ def _train_one(job: tuple[int, np.random.Generator]) -> tuple[Trained, float]:
     seed, rng = job
     started = time.perf_counter()
     rt = compiled.Runtime(*runtime.modules(_JOB["name"]), _JOB["stop"].reason,
-                          _JOB["board"].reporter(seed))
+                          _JOB["board"].reporter(seed, draw=False))
     env = environment(_JOB["model"], rt.jax, _JOB["config"])
     trained = _train(_JOB["algorithm"], env, _JOB["config"], rng, rt)
     return trained, time.perf_counter() - started
