@@ -14,8 +14,8 @@ variance that no longer grows with the products. Each batch reports its effectiv
 ``behavior``: on a finite MDP ``{kind: epsilon_soft, epsilon}`` (default ε = 0.05: (1 − ε)π_θ +
 ε·uniform, the current policy softened; measured by benchmarks/robustness.py on Frozen Lake
 4×4 at 40,000 episodes, 16 seeds: median 0.98 of V* at ε = 0.05, 0.74 at 0.2 — a wider
-behaviour makes the ratios, and so the estimates, noisier) or any fixed policy of the ``policy:`` kinds
-(``uniform``, ``deterministic``, ``stochastic``, ``result``); on lqr ``{kind: gaussian}``:
+behaviour makes the ratios, and so the estimates, noisier) or any fixed policy of the
+``policy:`` kinds (``uniform``, ``deterministic``, ``stochastic``, ``result``); on lqr ``{kind: gaussian}``:
 u ~ N(−K_βx, σ_β²), K_β the current gain unless ``K`` fixes it, σ_β = 1.5σ_θ unless ``std``.
 """
 

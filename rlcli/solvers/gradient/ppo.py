@@ -69,11 +69,13 @@ class Config(GradientConfig, CriticRate, NetworkKeys):
     @field_validator("clip")
     @classmethod
     def _clip_range(cls, v: Any) -> Any:
-        check_range(v, 0.0, float("inf"), open_low=False, what="clip")
+        """ε > 0 where the run starts (ε = 0 allows no change of the policy); a schedule may
+        fall to 0 at the end of the budget, which no update reaches."""
         first = v.value if v.kind == "constant" else v.start
-        if first <= 0:
-            raise ValueError("clip must start above 0 (ε = 0 allows no change of the policy)")
-        return v
+        if not first > 0:
+            where = "" if v.kind == "constant" else " at the start"
+            raise ValueError(f"clip must be greater than 0{where}, got {first:g}")
+        return check_range(v, 0.0, float("inf"), open_low=False, what="clip")
 
 
 def surrogate_weights(ratio: np.ndarray, advantages: np.ndarray, clip: float) -> np.ndarray:
