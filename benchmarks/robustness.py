@@ -1,5 +1,10 @@
-"""Every shipped learning spec over many seeds and several CPU instruction sets, against the
-target the spec (or the README) states for it.
+"""The shipped learning specs over many seeds and several CPU instruction sets, against the
+target the spec (or the README) states for it: every deep and policy-gradient spec, the tabular
+control specs on Frozen Lake and Q-learning's on Cliff Walking, and the Frozen Lake networks.
+(The other tabular specs' claims — SARSA's and Expected SARSA's online returns on Cliff
+Walking, the maximization bias curve, the random walk's prediction error — are statistics over
+20 to 1,000 seeds in tests/test_learners_statistical.py already; the 8×8 PPO spec is
+benchmarks/pg_scale.py's.)
 
 XLA compiles different CPU code for each instruction set, so one seed trains a different
 network on another machine; numba's LLVM does the same for the tabular kernels. A learning claim
@@ -7,6 +12,8 @@ is therefore a statistic over seeds, and this prints it: per case and instructio
 seeds meet the target, the median and the worst seed.
 
     python benchmarks/robustness.py                      # every case, 16 seeds, native and AVX2
+                                                         # (hours on 2 cores: the Zoo-budget SAC
+                                                         # and TD3 cases are minutes a seed)
     python benchmarks/robustness.py --cases ppo_cartpole,sac_pendulum --seeds 8
     python benchmarks/robustness.py --isas native,AVX2,SSE4_2 --json out.json
 
