@@ -31,8 +31,15 @@ SPECS = ROOT / "specs"
 
 def seed_runs(spec: Path | dict[str, Any], tmp_path: Path, seeds: int,
               *sets: str) -> list[dict[str, Any]]:
+    """Each seed's measures: ``solve_seeds(...)["seeds"]["runs"]``."""
+    runs: list[dict[str, Any]] = solve_seeds(spec, tmp_path, seeds, *sets)["seeds"]["runs"]
+    return runs
+
+
+def solve_seeds(spec: Path | dict[str, Any], tmp_path: Path, seeds: int,
+                *sets: str) -> dict[str, Any]:
     """``rlcli solve SPEC --set solver.seeds=N --json`` in a fresh process (so the deep seeds
-    train in one worker process per core, as they do for a user): each seed's measures."""
+    train in one worker process per core, as they do for a user): the result."""
     if isinstance(spec, dict):
         path = tmp_path / "spec.json"
         path.write_text(json.dumps(spec))
@@ -44,9 +51,9 @@ def seed_runs(spec: Path | dict[str, Any], tmp_path: Path, seeds: int,
     done = subprocess.run(command, capture_output=True, text=True, cwd=ROOT, timeout=3600,
                           env=dict(os.environ))
     assert done.returncode in (0, 4), done.stderr[-2000:]
-    runs: list[dict[str, Any]] = json.loads(done.stdout)["seeds"]["runs"]
-    assert len(runs) == seeds
-    return runs
+    result: dict[str, Any] = json.loads(done.stdout)
+    assert len(result["seeds"]["runs"]) == seeds
+    return result
 
 
 def passing(runs: list[dict[str, Any]], key: str, at_least: float) -> tuple[int, list[Any]]:

@@ -25,7 +25,7 @@ import pytest
 
 jax = pytest.importorskip("jax")
 
-from learning import SPECS, passing, required, seed_runs  # noqa: E402
+from learning import SPECS, passing, required, solve_seeds  # noqa: E402
 
 import rlcli  # noqa: E402
 from rlcli import api  # noqa: E402
@@ -164,9 +164,10 @@ def test_ppo_balances_the_cartpole(tmp_path: Path) -> None:
     seeds scoring ≥ 475 of 500. benchmarks/robustness.py: 16 of 16 natively (AVX-512) and 16
     of 16 under AVX2 (the worst 496.8), so 0 failures in 32 (without the clip annealing: 14
     and 16 of 16, the worst 231)."""
-    runs = seed_runs(SPECS / "cartpole_ppo.yaml", tmp_path, 16)
-    passed, returns = passing(runs, "undiscounted_return", 475)
+    result = solve_seeds(SPECS / "cartpole_ppo.yaml", tmp_path, 16)
+    passed, returns = passing(result["seeds"]["runs"], "undiscounted_return", 475)
     assert passed >= required(16, failures=0, measured=32), returns
+    assert result["steps"] == 99_840  # 390 updates of 8 environments × 32 steps
 
 
 @pytest.mark.learning
@@ -175,10 +176,11 @@ def test_ppo_swings_the_pendulum_up(tmp_path: Path) -> None:
     steps: seeds whose undiscounted evaluation return is ≥ −200, and the median seed's.
     benchmarks/robustness.py: 14 of 16 natively, 15 of 16 under AVX2 (medians −179, the worst
     −241), so 3 failures in 32."""
-    runs = seed_runs(SPECS / "pendulum_ppo.yaml", tmp_path, 16)
-    passed, returns = passing(runs, "undiscounted_return", -200)
+    result = solve_seeds(SPECS / "pendulum_ppo.yaml", tmp_path, 16)
+    passed, returns = passing(result["seeds"]["runs"], "undiscounted_return", -200)
     assert passed >= required(16, failures=3, measured=32), returns
     assert np.median(returns) >= -200, returns
+    assert "std" in result  # the Gaussian's learned σ
 
 
 @pytest.mark.learning
@@ -187,10 +189,11 @@ def test_ppo_balances_the_rotary_pendulum(tmp_path: Path) -> None:
     upright and still (the LQR reference does). benchmarks/robustness.py: 16 of 16 natively
     and 16 of 16 under AVX2 at rlcli's ln σ0 = −0.5 (at −1, the earlier default, 13 and 13),
     so 0 failures in 32."""
-    runs = seed_runs(SPECS / "rotary_pendulum_balance.yaml", tmp_path, 16,
-                     "solver.algorithm=ppo")
-    passed, fractions = passing(runs, "success_fraction", 1.0)
+    result = solve_seeds(SPECS / "rotary_pendulum_balance.yaml", tmp_path, 16,
+                         "solver.algorithm=ppo")
+    passed, fractions = passing(result["seeds"]["runs"], "success_fraction", 1.0)
     assert passed >= required(16, failures=0, measured=32), fractions
+    assert result["references"]["local_lqr"]["success_fraction"] == 1.0
 
 
 # --- a result's network, anywhere ---------------------------------------------------------------

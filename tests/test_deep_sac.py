@@ -12,7 +12,7 @@ import pytest
 
 pytest.importorskip("jax")
 
-from learning import passing, required, seed_runs
+from learning import passing, required, solve_seeds
 
 import rlcli
 from rlcli.solvers.deep import runtime
@@ -123,9 +123,10 @@ def test_sac_swings_the_pendulum_up_within_the_zoo_budget(tmp_path: Path) -> Non
     from some starts lands near −300 to −470). benchmarks/robustness.py: 15 of 16 seeds
     (median −148, the worst −302; at 5,000 steps 13 of 16 with the same networks under AVX-512
     and AVX2), so 1 failure in 16."""
-    runs = seed_runs(SPECS / "pendulum_sac.yaml", tmp_path, 16)
-    passed, returns = passing(runs, "undiscounted_return", -200)
+    result = solve_seeds(SPECS / "pendulum_sac.yaml", tmp_path, 16)
+    passed, returns = passing(result["seeds"]["runs"], "undiscounted_return", -200)
     assert passed >= required(16, failures=1, measured=16), returns
+    assert result["network"]["head"] == "tanh"
 
 
 def test_same_seed_same_policy_and_another_seed_another() -> None:
