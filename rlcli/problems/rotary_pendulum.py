@@ -1,5 +1,6 @@
 """The ``rotary_pendulum`` kind: the reference chapter's Example 3.3, the rotary (rotatory)
-pendulum, as written (/work/shared/reference, §3.1 "Continuous variables").
+pendulum, as written ("Stochastic optimal control and reinforcement learning", §3.1
+"Continuous variables").
 
 The chapter fixes the spaces and the reward and leaves the physics open: state x = (θ, ω)
 with θ ∈ X_θ = [0, 2π) rad, θ = 0 upright, and ω ∈ [−2, 2] rad/s; input u = τ ∈ [−1, 1] N·m;
