@@ -619,10 +619,8 @@ def _score_gain(model: LQModel, K: np.ndarray, K_opt: np.ndarray,
                 optimal: float) -> dict[str, Any]:
     """The cost of u = −Kx over the infinite horizon (the Lyapunov equation (3.80)), against the
     Riccati optimum."""
-    A, B = lq.scaled(model)
-    rho, _ = spectral_radius(A - B @ K)
     cost = None
-    if rho < 1.0:
+    if _stabilizing(model, K):
         P, _ = lq.lyapunov(model, K)
         cost = lq.cost_terms(model, P)["expected_cost"]
     error = float(np.linalg.norm(K - K_opt) / max(np.linalg.norm(K_opt), np.finfo(float).tiny))
