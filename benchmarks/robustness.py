@@ -65,6 +65,29 @@ class Case:
         return f"{self.measure} ≥ {self.at_least:g} on ≥ {self.seeds_needed}/16"
 
 
+# Defaults only (nothing but the algorithm) from K = 0, γ = 0.99, on stable and marginally stable
+# systems: the target is the median seed's cost within 2 % of the Riccati optimum. Q = I and R = I
+# on the two random systems (ρ(A) = 0.95, entries drawn once from N(0, 1) and rounded).
+LQ_SYSTEMS = {
+    "double_integrator": "{kind: lqr, A: [[1, 0.1], [0, 1]], B: [[0.005], [0.1]], "
+                         "Q: [[1, 0], [0, 1]], R: [[0.1]], x0: [1, 0]}",
+    "coarse_double_integrator": "{kind: lqr, A: [[1, 0.2], [0, 1]], B: [[0.02], [0.2]], "
+                                "Q: [[2, 0], [0, 0.5]], R: [[0.5]], x0: [1, -0.5]}",
+    "random_2x1": "{kind: lqr, A: [[0.226, 0.537], [0.216, -0.851]], B: [[0.905], [0.446]], "
+                  "Q: [[1, 0], [0, 1]], R: [[1]], x0: [-0.537, 0.581]}",
+    "random_3x2": "{kind: lqr, A: [[0.064, -0.177, -0.14], [-0.827, 0.609, 0.387], "
+                  "[-0.11, 0.262, 0.095]], B: [[-0.554, 0.978], [-0.311, -0.329], "
+                  "[-0.792, 0.455]], Q: [[1, 0, 0], [0, 1, 0], [0, 0, 1]], R: [[1, 0], [0, 1]], "
+                  "x0: [-0.099, 0.545, -0.607]}",
+}
+LQ_DEFAULT_CASES = {
+    f"{algorithm}_lqr_defaults_{name}": Case(
+        "lqr_infinite_horizon.yaml", "optimality_ratio", 0.98, median=True,
+        sets=(f"problem={system[:-1]}, horizon: infinite, discount: 0.99}}",
+              f"solver={{algorithm: {algorithm}}}"))
+    for name, system in LQ_SYSTEMS.items() for algorithm in ("reinforce", "ppo", "dpg")
+}
+
 CASES: dict[str, Case] = {
     # deep learners (JAX)
     "ppo_cartpole": Case("cartpole_ppo.yaml", "undiscounted_return", 475, 15),
@@ -97,6 +120,7 @@ CASES: dict[str, Case] = {
     "ppo_frozen_lake": Case("learn_frozen_lake_ppo.yaml", "optimality_ratio", 0.9, median=True),
     "reinforce_lqr": Case("learn_lqr_reinforce.yaml", "optimality_ratio", 0.98, median=True),
     "dpg_lqr": Case("learn_lqr_dpg.yaml", "optimality_ratio", 0.98, median=True),
+    **LQ_DEFAULT_CASES,
     # tabular learners (numba)
     "q_learning_frozen_lake": Case("learn_frozen_lake_q_learning.yaml", "optimality_ratio",
                                    0.9, median=True),

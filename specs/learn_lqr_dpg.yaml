@@ -17,5 +17,6 @@ solver:
   episodes: 4000
   batch: 16
   max_steps: 100
+  optimizer: adam
   learning_rate: 0.1
   actor: {kind: linear, initial_gain: [[1.0, 1.0]], exploration_std: 0.3}   # Q^μ needs a stabilizing K

@@ -284,3 +284,73 @@ def test_an_unstable_last_gain_is_not_converged_and_the_best_stabilizing_one_is_
     A, B = np.asarray(spec["problem"]["A"]), np.asarray(spec["problem"]["B"])
     assert max(abs(np.linalg.eigvals(A - B @ K))) < 1
     assert e["policy_cost"] is not None and e["policy_cost"] >= e["optimal_cost"]
+
+
+# --- the natural gradient, the default on lqr --------------------------------------------------
+
+
+def test_the_fisher_solve_is_the_dense_fisher_inverse() -> None:
+    """F⁻¹g from the Kronecker form equals the dense F (E[∇ln π ∇ln πᵀ] of u ~ N(−Kx, diag σ²)
+    over the weighted states: δ_ii' x_jx_j'/σ_i² for K, 2Σw for each ln σ) inverted densely."""
+    from rlcli.solvers.gradient.policies import LinearGaussian
+
+    rng = np.random.default_rng(0)
+    n, m = 3, 2
+    policy = LinearGaussian(n, m, np.array([0.5, 2.0]), learn_std=True)
+    theta = policy.initial(rng.normal(size=(m, n)))
+    x, w = rng.normal(size=(50, n)), rng.uniform(size=50)
+    fisher = policy.fisher(theta, x, w)
+    visits = (w[:, None] * x).T @ x
+    dense = np.zeros((policy.size, policy.size))
+    dense[: m * n, : m * n] = np.kron(np.diag(1 / policy.sigma(theta) ** 2), visits)
+    dense[m * n:, m * n:] = 2 * w.sum() * np.eye(m)
+    g = rng.normal(size=policy.size)
+    assert np.allclose(fisher.solve(g), np.linalg.solve(dense, g), rtol=1e-10)
+
+
+def test_a_natural_step_changes_the_policy_by_kl_alpha() -> None:
+    """For a fixed σ the KL divergence between N(−Kx, σ²) and N(−K'x, σ²) is ½‖(K − K')x‖²/σ²
+    exactly, so one natural step of α moves the policy by KL α on average over the states,
+    weighted as the Fisher information weighs them."""
+    from rlcli.solvers.gradient.optimizers import Ascent
+    from rlcli.solvers.gradient.policies import LinearGaussian
+
+    rng = np.random.default_rng(1)
+    policy = LinearGaussian(2, 1, np.array([0.3]), learn_std=False)
+    theta = policy.initial(np.zeros((1, 2)))
+    x, w = rng.normal(size=(40, 2)) * [1.0, 100.0], np.full(40, 1 / 40)  # badly scaled states
+    ascent = Ascent("natural")
+    ascent.begin(policy.fisher(theta, x, w))
+    new = ascent.step(theta, rng.normal(size=2), 1e-3)
+    dK = policy.gain(new) - policy.gain(theta)
+    kl = float(w @ (0.5 * ((x @ dK.T) ** 2).sum(axis=1) / 0.3**2))
+    assert kl == pytest.approx(1e-3, rel=1e-10)
+
+
+@pytest.mark.parametrize("algorithm", ["reinforce", "ppo", "dpg"])
+def test_the_lqr_defaults_do_not_depend_on_the_scale_of_the_costs(algorithm: str) -> None:
+    """The natural step's length is a KL divergence, so scaling Q and R by 1000 scales every
+    return, ĝ and the critic by 1000 and changes no step: the same gains, update by update."""
+    def gain(scale: float) -> np.ndarray:
+        problem = {**DOUBLE_INTEGRATOR["problem"], "discount": 0.99,
+                   "Q": [[scale, 0.0], [0.0, scale]], "R": [[0.1 * scale]]}
+        e = rlcli.solve({"seed": 1, "problem": problem,
+                         "solver": {"algorithm": algorithm, "episodes": 320}}).solution.extras
+        assert e["updates"] == 5
+        return np.asarray(e["gain"])
+
+    assert np.allclose(gain(1000.0), gain(1.0), rtol=1e-6, atol=1e-9)
+
+
+def test_the_lqr_defaults_are_the_natural_gradient_and_a_finite_mdp_refuses_it() -> None:
+    """On lqr nothing set means natural steps over 6,400 episodes (the same run as the one
+    that asks for them); on a finite MDP `natural` is a located error (exit 2)."""
+    short = {"algorithm": "reinforce", "max_steps": 20, "batch": 640}
+    e = rlcli.solve({**DOUBLE_INTEGRATOR, "solver": short}).solution.extras
+    assert (e["episodes"], e["updates"]) == (6400, 10)
+    asked = rlcli.solve({**DOUBLE_INTEGRATOR, "solver": {
+        **short, "episodes": 6400, "optimizer": "natural",
+        "learning_rate": {"kind": "linear", "start": 1e-3, "end": 2e-5}}}).solution.extras
+    assert asked["gain"] == e["gain"]
+    with pytest.raises(SpecError, match=r"solver\.optimizer.*natural gradient"):
+        rlcli.solve(frozen("reinforce", optimizer="natural"))

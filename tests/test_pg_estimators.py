@@ -25,7 +25,6 @@ import scipy.linalg as sla
 from scipy import stats
 
 from rlcli.api import build_model, load
-from rlcli.envs import environment
 from rlcli.models import FiniteMDP, LQModel
 from rlcli.solvers.gradient import driver, exact, off_policy_pg, ppo, reinforce
 from rlcli.solvers.gradient.critics import QuadraticCritic, TableCritic
@@ -65,13 +64,7 @@ def context(problem: dict[str, Any], solver: dict[str, Any]) -> tuple[Context, n
     """The Context and initial θ that ``driver.learn`` builds for this spec."""
     loaded = load({"problem": problem, "solver": solver})
     model = build_model(loaded)
-    config = loaded.spec.solver
-    policy, theta0, exact_fn = driver._policy(model, config, None)
-    by_steps, total = config.budget()
-    assert isinstance(model, FiniteMDP | LQModel)
-    ctx = Context(model, environment(model), policy, model.discount, config, exact_fn, total,
-                  by_steps, None)
-    return ctx, theta0
+    return driver.context(model, loaded.spec.solver, None)
 
 
 class Frozen(Ascent):

@@ -240,16 +240,17 @@ LQ_CASES = {
         "actor": SIGMA}),
     "double_integrator-ppo": (DOUBLE_INTEGRATOR, {**PPO_LQ, "actor": SIGMA}),
     "double_integrator-dpg": (DOUBLE_INTEGRATOR, {
-        "algorithm": "dpg", "episodes": 1600, "batch": 8, "max_steps": 50,
+        "algorithm": "dpg", "episodes": 1600, "batch": 8, "max_steps": 50, "optimizer": "adam",
         "learning_rate": {"kind": "linear", "start": 0.2, "end": 0.005},
         "actor": {"kind": "linear", "initial_gain": [[1.0, 1.0]]}}),  # ρ(A − BK0) = 0.951
     "pendulum-reinforce": (PENDULUM, {
         "algorithm": "reinforce", "baseline": "value", "episodes": 10_000, "batch": 64,
-        "max_steps": 50, "learning_rate": {"kind": "linear", "start": 0.5, "end": 0.01},
+        "max_steps": 50, "optimizer": "adam",
+        "learning_rate": {"kind": "linear", "start": 0.5, "end": 0.01},
         "actor": {**SIGMA, "initial_gain": [[10.0, 2.0]]}}),  # ρ(A − BK0) = 0.837
     "pendulum-ppo": (PENDULUM, {**PPO_LQ, "actor": {**SIGMA, "initial_gain": [[10.0, 2.0]]}}),
     "pendulum-dpg": (PENDULUM, {
-        "algorithm": "dpg", "episodes": 1600, "batch": 8, "max_steps": 50,
+        "algorithm": "dpg", "episodes": 1600, "batch": 8, "max_steps": 50, "optimizer": "adam",
         "learning_rate": {"kind": "linear", "start": 0.5, "end": 0.01},
         "actor": {"kind": "linear", "initial_gain": [[10.0, 2.0]]}}),
 }
@@ -262,6 +263,31 @@ def test_lqr(case: str) -> None:
     check_lq_reference(base, e)
     assert median(e, "policy_cost") <= 1.01 * e["optimal_cost"], e["seeds"]["policy_cost"]
     assert median(e, "gain_error") <= 0.05, e["seeds"]["gain_error"]
+
+
+# The double integrator at γ = 0.99 (ρ(A) = 1: marginally stable), from K = 0 with nothing set
+# but the algorithm: the natural gradient in steps of KL 10⁻³ per state annealed to 2·10⁻⁵, over
+# 100 updates of 64 episodes of 1000 steps (README, "Policy gradients"). The target is the
+# issue's: the median seed's cost within 2% of the Riccati optimum.
+DISCOUNTED_DOUBLE_INTEGRATOR = problem("lqr_infinite_horizon.yaml", discount=0.99)
+
+
+@pytest.mark.parametrize("algorithm", ["reinforce", "ppo", "dpg"])
+def test_lqr_defaults_from_zero_gain(algorithm: str) -> None:
+    """Measured by benchmarks/robustness.py (``*_lqr_defaults_double_integrator``, 16 seeds):
+    median optimality ratios 0.9999 (reinforce, ppo) and 1 (dpg), worst seeds 0.9992, 0.9973
+    and 1, so a median of 8 seeds under 0.98 would take at least 4 seeds beyond the worst of
+    16. Beside the end value, the exact diagnostics show the learning: seed 0's estimates point
+    uphill (median cosine with the exact ∇J(θ) > 0.5) and the exact J(θ) of the seeds rises
+    from where K = 0 starts."""
+    e = learn(DISCOUNTED_DOUBLE_INTEGRATOR, {"algorithm": algorithm})
+    check_lq_reference(DISCOUNTED_DOUBLE_INTEGRATOR, e)
+    assert e["updates"] == 100
+    assert median(e, "optimality_ratio") >= 0.98, e["seeds"]["optimality_ratio"]
+    cosines = [row["gradient_cosine"] for row in e["trace"]]
+    assert np.median(cosines) > 0.5
+    curve = e["learning_curve"]
+    assert curve[-1]["objective"] > curve[0]["objective"]
 
 
 @pytest.mark.parametrize("algorithm", ["reinforce", "ppo", "dpg"])

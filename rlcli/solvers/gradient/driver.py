@@ -19,7 +19,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -40,7 +40,7 @@ from .critics import Critic, QuadraticCritic, TableCritic
 from .optimizers import Ascent
 from .policies import LinearGaussian, Policy, Softmax
 from .rollouts import Act, Batch, collect
-from .settings import Adam, GaussianActor, GradientConfig, LinearActor, SoftmaxActor
+from .settings import Adam, GaussianActor, GradientConfig, LinearActor, Natural, SoftmaxActor
 
 # An lqr batch with a |cost| or |state| above these has diverged (x⁴ summed over 10^6 samples
 # stays finite, as do the squares of the costs).
@@ -92,6 +92,7 @@ class Context:
 
     def learning_rate(self, agent: Agent) -> float:
         done = agent.steps if self.by_steps else agent.episodes
+        assert self.config.learning_rate is not None, "learn() fills in the default"
         return schedule_value(self.config.learning_rate, done, self.total)
 
     def step_actor(self, agent: Agent, g: np.ndarray) -> None:
@@ -109,11 +110,13 @@ class Context:
         return act
 
     def new_optimizer(self) -> Ascent:
-        """An optimizer of the configured kind (Adam or plain ascent), with its clipping."""
+        """An optimizer of the configured kind (Adam, plain ascent or natural), with its
+        clipping."""
         o, clip = self.config.optimizer, self.config.max_grad_norm
+        assert o is not None, "learn() fills in the default optimizer"
         if isinstance(o, Adam):
             return Ascent("adam", o.beta1, o.beta2, o.epsilon, clip)
-        return Ascent("sgd", max_norm=clip)
+        return Ascent(o.kind, max_norm=clip)
 
     def new_critic(self) -> Critic:
         if isinstance(self.model, FiniteMDP):
@@ -138,6 +141,9 @@ class Algorithm:
     act: Callable[[Context, Agent], Act]
     improve: Callable[[Context, Agent, Batch], Improvement]
     setup: Callable[[Context, Agent], None] | None = None
+    # how the natural gradient's Fisher information weighs the batch's states: as the estimate
+    # ĝ does — γ^k, as (3.148) (``discounted``), or every sample alike, as PPO's surrogate
+    fisher_weights: Literal["discounted", "uniform"] = "discounted"
 
 
 def gradient_learner(name: str, config: type[GradientConfig], algorithm: Algorithm,
@@ -181,8 +187,13 @@ def _deterministic(config: GradientConfig) -> bool:
 def actor_fits(model: Model, config: GradientConfig, directory: Path | None = None) -> None:
     """The actor follows the model and the algorithm — softmax on a finite MDP; on lqr the
     Gaussian for the stochastic policy gradients, the deterministic linear policy for dpg — and
-    its gains, σ and initial policy fit the model (by building it, as ``learn`` will)."""
+    its gains, σ and initial policy fit the model (by building it, as ``learn`` will). The
+    natural gradient's Fisher information is the linear policies' (lqr)."""
     _policy(model, config, directory)
+    if isinstance(config.optimizer, Natural) and not isinstance(model, LQModel):
+        raise SpecError([Issue(("solver", "optimizer"), (
+            "the natural gradient here is for the linear policies of an lqr system; on a "
+            "finite MDP use adam or sgd"))])
 
 
 def _ensure_kind(model: Model, config: GradientConfig, actor: Any) -> None:
@@ -289,16 +300,25 @@ def _policy(model: Model, config: GradientConfig,
 # --- the loop ----------------------------------------------------------------------------------
 
 
+def context(model: Model, config: GradientConfig,
+            directory: Path | None) -> tuple[Context, np.ndarray]:
+    """The Context of a run — the settings with the model's defaults filled in — and θ at the
+    start."""
+    config = config.with_defaults(isinstance(model, LQModel))
+    policy, theta0, exact = _policy(model, config, directory)
+    _ensure_batches_fit(model, config)
+    by_steps, total = config.budget()
+    assert isinstance(model, FiniteMDP | LQModel)
+    return Context(model, environment(model), policy, model.discount, config, exact, total,
+                   by_steps, directory), theta0
+
+
 def learn(model: Model, config: GradientConfig, task: Task, algorithm: Algorithm) -> Solution:
     """Run ``config.seeds`` learners for the budget, update by update, and score the result."""
     if isinstance(model, FiniteMDP):
         ensure_episodes_start(model)
-    policy, theta0, exact = _policy(model, config, task.directory)
-    _ensure_batches_fit(model, config)
-    by_steps, total = config.budget()
-    assert isinstance(model, FiniteMDP | LQModel)
-    ctx = Context(model, environment(model), policy, model.discount, config, exact, total,
-                  by_steps, task.directory)
+    ctx, theta0 = context(model, config, task.directory)
+    config, by_steps, total = ctx.config, ctx.by_steps, ctx.total
     agents = [Agent(g, theta0.copy(), ctx.new_optimizer()) for g in task.rng.spawn(config.seeds)]
     for agent in agents:
         if algorithm.setup is not None:
@@ -356,6 +376,11 @@ def _update(ctx: Context, agent: Agent, algorithm: Algorithm) -> dict[str, Any]:
     batch = collect(ctx.env, algorithm.act(ctx, agent), count, config.max_steps, agent.rng,
                     ends_problem=isinstance(ctx.model, LQModel))
     _ensure_bounded(ctx, agent, batch)
+    if agent.actor.kind == "natural":
+        assert isinstance(ctx.policy, LinearGaussian)
+        k, e = batch.samples()
+        w = ctx.gamma ** k if algorithm.fisher_weights == "discounted" else np.ones(len(k))
+        agent.actor.begin(ctx.policy.fisher(agent.theta, batch.x[k, e], w / w.sum()))
     discounted = batch.discounted_returns(ctx.gamma)
     improvement = algorithm.improve(ctx, agent, batch)
     if not np.isfinite(agent.theta).all():

@@ -84,6 +84,25 @@ class Softmax:
 
 
 @dataclass(frozen=True, eq=False)
+class Fisher:
+    """The Fisher information F of a linear-Gaussian policy over a batch (``LinearGaussian.
+    fisher``), kept in its Kronecker form so that F⁻¹g costs one n×n solve."""
+
+    m: int
+    visits: np.ndarray  # Σ_k w_k x_kx_kᵀ, (n, n)
+    variance: np.ndarray  # σ², (m,)
+    log_std: float | None  # the ln σ block's diagonal 2Σ_k w_k, when σ is learned
+
+    def solve(self, g: np.ndarray) -> np.ndarray:
+        """F⁻¹g (least squares where the visits leave a direction of K unexplored)."""
+        n = len(self.visits)
+        G = g[: self.m * n].reshape(self.m, n)
+        D = np.linalg.lstsq(self.visits, G.T, rcond=1e-12)[0].T * self.variance[:, None]
+        parts = [D.ravel()] + ([g[self.m * n:] / self.log_std] if self.log_std else [])
+        return np.concatenate(parts)
+
+
+@dataclass(frozen=True, eq=False)
 class LinearGaussian:
     """u ~ N(−Kx, diag(σ²)) on an n-dimensional state, m-dimensional input.
 
@@ -134,6 +153,13 @@ class LinearGaussian:
             return grad_K.ravel()
         grad_log_std = (w[:, None] * (z**2 - 1.0)).sum(axis=0)
         return np.concatenate([grad_K.ravel(), grad_log_std])
+
+    def fisher(self, theta: np.ndarray, x: np.ndarray, w: np.ndarray) -> Fisher:
+        """The Fisher information Σ_k w_k E[∇ ln π ∇ ln πᵀ | x_k] of the samples x_k weighted by
+        w_k: diag(σ⁻²) ⊗ Σ_k w_k x_kx_kᵀ for K (row-major) and 2Σ_k w_k for each ln σ_i."""
+        visits = (w[:, None] * x).T @ x
+        return Fisher(self.m, visits, self.sigma(theta) ** 2,
+                      2.0 * float(w.sum()) if self.learn_std else None)
 
     def entropy(self, theta: np.ndarray, x: np.ndarray) -> np.ndarray:
         """Σ_i ln σ_i + (m/2)(1 + ln 2π), the same in every state."""

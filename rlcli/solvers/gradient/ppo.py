@@ -111,6 +111,9 @@ def improve(ctx: Context, agent: Agent, batch: Batch) -> Improvement:
     done = agent.steps if ctx.by_steps else agent.episodes
     clip = schedule_value(config.clip, done, ctx.total)
     clipped = 0.0
+    # natural steps (lqr): the epochs' steps share one step of KL α along g0, each less as its
+    # samples are clipped away
+    agent.actor.plan(g0, ctx.learning_rate(agent), config.epochs * -(-n // size))
     for _ in range(config.epochs):
         order = agent.rng.permutation(n)
         clipped = 0.0
@@ -186,7 +189,7 @@ def _solve(model: Any, config: Config, task: Task) -> Solution:
 
 
 _POLICY_GRADIENT = gradient_learner(
-    "ppo", Config, Algorithm(Context.on_policy, improve, setup),
+    "ppo", Config, Algorithm(Context.on_policy, improve, setup, fisher_weights="uniform"),
     "PPO-clip, Algorithm 5: clipped surrogate (3.173) with GAE(λ) (3.169), minibatch epochs; "
     "softmax (finite), linear-Gaussian (lqr) or network policies (continuous systems)",
     FINITE | LQ)

@@ -13,8 +13,8 @@ from typing import Annotated, Any, Literal
 
 from pydantic import BeforeValidator, Field, field_validator
 
-from ...defaults import MAX_STEPS
-from ...schedules import ConstantSchedule, Schedule, check_range
+from ...defaults import EPISODES, MAX_STEPS
+from ...schedules import ConstantSchedule, LinearSchedule, Schedule, check_range
 from ...spec import FinitePolicy, Matrix, Real, Strict, Vector
 from ..base import Budget, EpisodicConfig
 
@@ -78,19 +78,39 @@ class Adam(Strict):
     epsilon: Positive = 1e-8
 
 
+class Natural(Strict):
+    """The natural policy gradient F⁻¹g (Kakade 2001; Fazel et al. 2018 for LQR), each update a
+    step that changes the policy by KL divergence α (the learning rate), averaged over the
+    batch's states; linear policies on lqr only."""
+
+    kind: Literal["natural"]
+
+
 def _named(value: Any) -> Any:
     """``optimizer: adam`` is ``{kind: adam}``."""
     return {"kind": value} if isinstance(value, str) else value
 
 
-Optimizer = Annotated[Sgd | Adam, Field(discriminator="kind"), BeforeValidator(
-    _named, json_schema_input_type=Literal["sgd", "adam"] | Sgd | Adam)]
+Optimizer = Annotated[Sgd | Adam | Natural, Field(discriminator="kind"), BeforeValidator(
+    _named, json_schema_input_type=Literal["sgd", "adam", "natural"] | Sgd | Adam | Natural)]
+
+
+# The defaults on lqr, where no step size fits every system: natural steps of KL 10⁻³ per state
+# at the start, annealed to 2·10⁻⁵ — a trust region in the policy's own units, the same whatever
+# the scale of the states and costs — over 100 updates of 64 episodes. Measured by
+# benchmarks/robustness.py (its *_lqr_defaults_* cases) on stable and marginally stable systems.
+LQ_EPISODES = 6400
+LQ_STEP = LinearSchedule(kind="linear", start=1e-3, end=2e-5, fraction=1.0)
+STEP = ConstantSchedule(kind="constant", value=0.05)  # Adam's, or plain ascent's
 
 
 class GradientConfig(EpisodicConfig):
     """A policy-gradient learner: episodes in batches, one gradient step (or PPO's epochs) per
     batch."""
 
+    episodes: Budget | None = Field(
+        None, description=f"Budget: episodes per seed (default {EPISODES} on a finite MDP, "
+                          f"{LQ_EPISODES} on lqr, unless `steps`).")
     max_steps: Budget = Field(
         MAX_STEPS,
         description="Time limit of an episode. On a finite MDP a truncation (ppo's GAE and the TD "
@@ -100,10 +120,14 @@ class GradientConfig(EpisodicConfig):
         64, description="Episodes sampled in parallel per update (the batch D of (3.152)). "
                         "Larger batches cost less per episode (one update each) and give "
                         "better estimates; smaller ones give more updates per budget.")
-    learning_rate: Schedule = Field(
-        ConstantSchedule(kind="constant", value=0.05),
-        description="Step size α of the actor (3.133): a number or a schedule over the budget.")
-    optimizer: Optimizer = Field(Adam(kind="adam"), description="`sgd` or `adam` (default).")
+    learning_rate: Schedule | None = Field(
+        None,
+        description="Step size α of the actor (3.133): a number or a schedule over the budget; "
+                    "for `natural`, the KL divergence of each update. Default 0.05 for `sgd` "
+                    "and `adam`; for `natural`, linear from 0.001 to 0.00002.")
+    optimizer: Optimizer | None = Field(
+        None, description="`sgd`, `adam` (the default on a finite MDP) or `natural` (lqr only; "
+                          "the default there).")
     max_grad_norm: Positive | None = Field(
         None, description="Clip each gradient estimate to this norm before the step.")
     actor: Actor | None = Field(
@@ -113,7 +137,19 @@ class GradientConfig(EpisodicConfig):
     @field_validator("learning_rate")
     @classmethod
     def _rate_range(cls, v: Any) -> Any:
+        if v is None:
+            return v
         return check_range(v, 0.0, float("inf"), open_low=True, what="learning_rate")
+
+    def with_defaults(self, lq: bool) -> GradientConfig:
+        """The settings with the defaults of the model's kind filled in: on lqr (``lq``) the
+        natural gradient, its KL steps and a budget of 100 updates; elsewhere Adam at 0.05."""
+        optimizer = self.optimizer or (Natural(kind="natural") if lq else Adam(kind="adam"))
+        rate = self.learning_rate or (LQ_STEP if isinstance(optimizer, Natural) else STEP)
+        update: dict[str, Any] = {"optimizer": optimizer, "learning_rate": rate}
+        if lq and self.episodes is None and self.steps is None:
+            update["episodes"] = LQ_EPISODES
+        return self.model_copy(update=update)
 
 
 class CriticRate(Strict):
