@@ -54,7 +54,7 @@ class Ascent:
         """The update takes ``steps`` steps (natural gradient): each a ``1/steps`` share of the
         step length that makes a step along g move the policy by KL α."""
         if self.kind == "natural":
-            self.scale, self.share = self._length(g, alpha), steps
+            self.scale, self.share = self._length(clip_norm(g, self.max_norm), alpha), steps
 
     def _length(self, g: np.ndarray, alpha: float) -> float:
         """c with ½(cF⁻¹g)ᵀF(cF⁻¹g) = α: the step length of KL α along F⁻¹g."""

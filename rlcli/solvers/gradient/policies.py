@@ -98,7 +98,7 @@ class Fisher:
         n = len(self.visits)
         G = g[: self.m * n].reshape(self.m, n)
         D = np.linalg.lstsq(self.visits, G.T, rcond=1e-12)[0].T * self.variance[:, None]
-        parts = [D.ravel()] + ([g[self.m * n:] / self.log_std] if self.log_std else [])
+        parts = [D.ravel()] + ([g[self.m * n:] / self.log_std] if self.log_std is not None else [])
         return np.concatenate(parts)
 
 

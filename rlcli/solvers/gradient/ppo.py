@@ -9,7 +9,9 @@ Per batch D sampled from π_old = π_θ:
 2. ``epochs`` passes over the batch in shuffled minibatches of ``minibatch`` steps, each one
    ascent step on the clipped surrogate (3.173) L = mean min(l_kÂ_k, clip(l_k, ε)Â_k), with the
    likelihood ratio l_k = π_θ(u_k | x_k)/π_old(u_k | x_k) (3.174) and clip (3.175), plus
-   ``entropy_coef``·mean H(π_θ(· | x_k)).
+   ``entropy_coef``·mean H(π_θ(· | x_k)). With natural steps (the default on lqr) the
+   update's steps share one step of KL α along the surrogate's gradient at θ_old, F weighing
+   every sample alike, as the surrogate does.
 3. The critic is fit by regression on the λ-returns (Algorithm 5, line 11), moving
    ``critic_rate`` of the way to the batch's least-squares fit. The actor and the critic have
    separate parameters, so a value-loss coefficient — which weighs the two losses of a shared
