@@ -20,6 +20,8 @@ ones. Errors are located at the ``file:`` key and name the action, state and nex
 
 from __future__ import annotations
 
+import io
+import zipfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Annotated, Any
@@ -33,6 +35,12 @@ from .spec import Strict
 SUFFIXES = (".npy", ".npz", ".csv")
 # Past this many bad entries or rows of one kind, the rest are counted, not listed.
 MAX_LISTED = 10
+# A file comes from whoever wrote the spec (a pull request), so it is read bounded: at most the
+# entries the problem can use — |U|·|X|², the largest form — at this many bytes each (a .csv
+# number with its separator and spaces; a .npy entry takes 8), plus room for headers and
+# comments. Its contents never appear in a message: only where (row, column) and what is wrong.
+BYTES_PER_ENTRY = 64
+HEADER_BYTES = 1 << 16
 
 
 class ArrayFile(Strict):
@@ -88,6 +96,7 @@ class Reader:
     ):
         self.ref, self.states, self.actions = ref, states, actions
         self.issues, self.path = issues, path
+        self.entries = max(len(actions), 1) * max(len(states), 1) ** 2  # the most any form uses
 
     def add(self, message: str) -> None:
         self.issues.add(self.path, f"{self.ref.file}: {message}", key=True)
@@ -110,20 +119,107 @@ class Reader:
             where = f" (looked for {path})" if path.as_posix() != self.ref.file else ""
             self.add(f"no such file{where}")
             return None
-        try:
-            if suffix == ".csv":
-                return np.loadtxt(path, delimiter=",", ndmin=2, dtype=float)
-            loaded = np.load(path, allow_pickle=False)
-            if isinstance(loaded, np.ndarray):
-                return self._numeric(loaded, "")
-            with loaded:
-                arrays = {name: self._numeric(loaded[name], f"array '{name}': ") for name in loaded}
-            return None if any(a is None for a in arrays.values()) else arrays  # type: ignore[return-value]
-        except IsADirectoryError:
+        if path.is_dir():
             self.add("is a directory, not an array file")
-        except (OSError, ValueError, EOFError) as exc:
-            self.add(f"cannot read it as {suffix}: {_reason(exc)}")
+            return None
+        if not path.is_file():  # a device or a pipe (/dev/zero) never ends
+            self.add("is not a regular file")
+            return None
+        try:
+            with path.open("rb") as f:
+                if suffix == ".csv":
+                    return self._csv(f.read(self._limit() + 1))
+                if suffix == ".npy":
+                    return self._npy(f, "")
+                return self._npz(f)
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+            # numpy's and zipfile's messages may quote the file's bytes: say only what failed
+            self.add(f"cannot read it as {suffix} ({type(exc).__name__})")
         return None
+
+    def _limit(self) -> int:
+        """The most bytes a file for this problem may hold."""
+        return self.entries * BYTES_PER_ENTRY + HEADER_BYTES
+
+    def _too_large(self, what: str) -> None:
+        self.add(f"{what} is larger than {self._limit():,} bytes, the most an array for "
+                 f"{len(self.actions)} actions and {len(self.states)} states takes")
+
+    def _csv(self, data: bytes) -> np.ndarray | None:
+        """A CSV matrix: one row per line, numbers separated by commas, ``#`` comments."""
+        if len(data) > self._limit():
+            self._too_large("the file")
+            return None
+        try:
+            text = data.decode("utf-8")
+        except UnicodeDecodeError as exc:
+            self.add(f"is not UTF-8 text (byte {exc.start + 1})")
+            return None
+        if not any(line.split("#", 1)[0].strip() for line in text.splitlines()):
+            self.add("holds no numbers")
+            return None
+        try:  # numpy's parser is fast; its messages quote the text, so a failure is located here
+            return np.loadtxt(io.StringIO(text), delimiter=",", ndmin=2, dtype=float)
+        except ValueError:
+            self._locate_csv_error(text)
+            return None
+
+    def _locate_csv_error(self, text: str) -> None:
+        """The first line and column that is not a number, or the first row of another length."""
+        rows: list[list[float]] = []
+        for line_number, line in enumerate(text.splitlines(), start=1):
+            cells = line.split("#", 1)[0].strip()
+            if not cells:
+                continue
+            row = []
+            for column, cell in enumerate(cells.split(","), start=1):
+                try:
+                    row.append(float(cell))
+                except ValueError:
+                    self.add(f"line {line_number}, column {column}: expected a number")
+                    return
+            if rows and len(row) != len(rows[0]):
+                self.add(f"line {line_number} has {len(row)} numbers, the first row "
+                         f"{len(rows[0])}; every row needs the same count")
+                return
+            rows.append(row)
+        self.add("cannot read it as .csv (rows of comma-separated numbers)")
+
+    def _npy(self, f: Any, label: str) -> np.ndarray | None:
+        """One .npy array, its header checked before its data is read."""
+        version = np.lib.format.read_magic(f)
+        headers = {(1, 0): np.lib.format.read_array_header_1_0,
+                   (2, 0): np.lib.format.read_array_header_2_0}
+        if version not in headers:  # 3.0 is only for structured arrays' non-Latin-1 names
+            self.add(f"{label}is a .npy of format {version[0]}.{version[1]}; expected 1.0 or "
+                     "2.0 (numpy.save of an array of numbers)")
+            return None
+        shape, _, dtype = headers[version](f, max_header_size=HEADER_BYTES)
+        if dtype.hasobject:
+            self.add(f"{label}holds Python objects; expected real numbers")
+            return None
+        count = int(np.prod(shape, dtype=object))
+        if count > self.entries:
+            self.add(f"{label}array is {_dims(shape)}, more entries ({count:,}) than any array "
+                     f"for {len(self.actions)} actions and {len(self.states)} states")
+            return None
+        f.seek(0)
+        return self._numeric(np.load(f, allow_pickle=False), label)
+
+    def _npz(self, f: Any) -> dict[str, np.ndarray] | None:
+        """One .npy array per action in a zip archive; each member's size is checked in the
+        archive's directory, and its header, before it is decompressed."""
+        with zipfile.ZipFile(f) as archive:
+            members = archive.infolist()
+            if sum(m.file_size for m in members) > self._limit():
+                self._too_large("the archive, decompressed,")
+                return None
+            arrays: dict[str, np.ndarray | None] = {}
+            for member in members:
+                name = member.filename.removesuffix(".npy")
+                with archive.open(member) as data:
+                    arrays[name] = self._npy(io.BytesIO(data.read()), f"array '{name}': ")
+        return None if any(a is None for a in arrays.values()) else arrays  # type: ignore[return-value]
 
     def _numeric(self, array: np.ndarray, label: str) -> np.ndarray | None:
         if array.dtype == bool or not (
@@ -173,10 +269,6 @@ class Reader:
 def _dims(shape: tuple[int, ...]) -> str:
     return "×".join(str(d) for d in shape) if shape else "a scalar"
 
-
-def _reason(exc: BaseException) -> str:
-    text = str(exc).strip().splitlines()
-    return text[0] if text else type(exc).__name__
 
 
 def transitions(

@@ -240,7 +240,7 @@ CASES: dict[str, tuple[dict[str, Any], str, str, list[str]]] = {
         {"P.npy": np.array([{}], dtype=object), "R.npy": R},
         "{file: P.npy}",
         "{file: R.npy}",
-        [f"{M_KEY}: P.npy: cannot read it as .npy"],
+        [f"{M_KEY}: P.npy: holds Python objects; expected real numbers"],
     ),
     "booleans": (
         {"P.npy": P > 0, "R.npy": R},
@@ -318,7 +318,7 @@ CASES: dict[str, tuple[dict[str, Any], str, str, list[str]]] = {
         {"P.npy": P, "R.csv": "0, 0\n0, one\n4, 2\n"},
         "{file: P.npy}",
         "{file: R.csv}",
-        [f"{R_KEY}: R.csv: cannot read it as .csv"],
+        [f"{R_KEY}: R.csv: line 2, column 2: expected a number"],
     ),
     "rewards wrong shape": (
         {"P.npy": P, "R.npy": R.T},
@@ -435,3 +435,95 @@ def test_the_shipped_example_reads_its_files() -> None:
     text = yaml.safe_load(spec.read_text(encoding="utf-8"))
     assert text["problem"]["transition_matrices"] == {"file": "tabular_files_P.npz"}
     same_model(build_model(load(spec)), build_model(load(root / "tabular_matrices.yaml")))
+
+
+# --- files from whoever wrote the spec: read bounded, never echoed -----------------------------
+
+
+def hostile(tmp_path: Path, runner: CliRunner, monkeypatch, name: str) -> list[str]:
+    """``validate`` of the forest spec whose transitions are the file ``name``: exit 2, no
+    traceback, every line located; the stderr lines."""
+    np.save(tmp_path / "R.npy", R)
+    forest_spec(tmp_path, f"{{file: {name}}}", "{file: R.npy}")
+    monkeypatch.chdir(tmp_path)
+    result = runner.invoke(app, ["validate", "spec.yaml"])
+    assert result.exit_code == 2, result.output
+    assert "Traceback" not in result.output and "error:" not in result.stderr
+    lines = result.stderr.splitlines()
+    assert lines and all(line.startswith("spec.yaml:6:25: problem.") for line in lines), lines
+    return lines
+
+
+def test_a_file_s_contents_never_appear_in_an_error(tmp_path: Path, runner: CliRunner,
+                                                     monkeypatch) -> None:
+    """A .csv that is some other text file (a symlink to /proc/self/environ leaked a CI
+    secret through numpy's "could not convert string ..."): the message says where and what,
+    never the bytes."""
+    (tmp_path / "P.csv").write_text("0.5, 0.5\nGITHUB_TOKEN=ghp_secret, 1\n", encoding="utf-8")
+    lines = hostile(tmp_path, runner, monkeypatch, "P.csv")
+    assert all("secret" not in line and "GITHUB" not in line for line in lines), lines
+    assert any("line 2, column 1: expected a number" in line for line in lines), lines
+
+
+def test_a_device_is_refused_without_reading_it(tmp_path: Path, runner: CliRunner,
+                                                monkeypatch) -> None:
+    """/dev/zero behind a .csv or .npy name would be read until memory runs out."""
+    for name in ("P.csv", "P.npy"):
+        (tmp_path / name).unlink(missing_ok=True)
+        (tmp_path / name).symlink_to("/dev/zero")
+        lines = hostile(tmp_path, runner, monkeypatch, name)
+        assert any("is not a regular file" in line for line in lines), lines
+
+
+def test_sizes_are_checked_before_the_data_is_read(tmp_path: Path, runner: CliRunner,
+                                                   monkeypatch) -> None:
+    """A .npy header claiming 2×10⁵×10⁵ entries, a .npz member that decompresses to 3.2 GB (here
+    a 2000×2000 zero matrix, 20 kB compressed) and a long .csv are refused from their headers,
+    the zip directory and a bounded read: more entries than 2 actions × 3² states can use."""
+    with (tmp_path / "P.npy").open("wb") as f:
+        np.lib.format.write_array_header_1_0(
+            f, {"descr": "<f8", "fortran_order": False, "shape": (2, 10**5, 10**5)})
+    lines = hostile(tmp_path, runner, monkeypatch, "P.npy")
+    assert any("array is 2×100000×100000, more entries" in line for line in lines), lines
+
+    np.savez_compressed(tmp_path / "P.npz", wait=np.zeros((2000, 2000)), cut=P[1])
+    lines = hostile(tmp_path, runner, monkeypatch, "P.npz")
+    assert any("the archive, decompressed, is larger than" in line for line in lines), lines
+
+    (tmp_path / "P.csv").write_text("0.5, 0.5, 0\n" * 100_000, encoding="utf-8")
+    lines = hostile(tmp_path, runner, monkeypatch, "P.csv")
+    assert any("the file is larger than" in line for line in lines), lines
+
+
+@pytest.mark.parametrize("content", [b"PK\x03\x04 truncated", b"not a zip at all"])
+def test_a_broken_npz_is_a_located_error(tmp_path: Path, runner: CliRunner, monkeypatch,
+                                         content: bytes) -> None:
+    (tmp_path / "P.npz").write_bytes(content)
+    lines = hostile(tmp_path, runner, monkeypatch, "P.npz")
+    assert any("cannot read it as .npz (BadZipFile)" in line for line in lines), lines
+
+
+def test_an_npz_member_that_is_not_an_npy_is_a_located_error(tmp_path: Path, runner: CliRunner,
+                                                             monkeypatch) -> None:
+    import zipfile
+
+    with zipfile.ZipFile(tmp_path / "P.npz", "w") as archive:
+        archive.writestr("wait.npy", b"GITHUB_TOKEN=ghp_secret")
+        archive.writestr("cut.npy", b"x")
+    lines = hostile(tmp_path, runner, monkeypatch, "P.npz")
+    assert any("cannot read it as .npz (ValueError)" in line for line in lines), lines
+    assert all("secret" not in line for line in lines), lines
+
+
+@pytest.mark.parametrize(("content", "message"), [
+    ("# only a comment\n\n", "holds no numbers"),
+    ("0.5, 0.5\n0.5\n", "line 2 has 1 numbers, the first row 2"),
+    (b"0.5, \xff\n", "is not UTF-8 text (byte 6)"),
+])
+def test_a_csv_without_a_matrix_says_why(tmp_path: Path, runner: CliRunner, monkeypatch,
+                                         content: str | bytes, message: str) -> None:
+    path = tmp_path / "P.csv"
+    path.write_bytes(content if isinstance(content, bytes) else content.encode())
+    lines = hostile(tmp_path, runner, monkeypatch, "P.csv")
+    assert any(message in line for line in lines), lines
+    assert not any("Warning" in line for line in lines), lines
