@@ -199,11 +199,18 @@ def _copy(data: Any) -> Any:
 
 
 def _replace_solver(data: dict[str, Any], source: Source, algorithm: str) -> None:
-    """``--solver ALG``: a new algorithm keeps only the spec's solver keys it also accepts."""
+    """``--solver ALG``: a new algorithm keeps the spec's solver keys it also accepts. A key
+    that no solver accepts, set on the command line (``--set solver.KEY=...``), is kept too,
+    so that a misspelt one is refused with its location and a "did you mean", not dropped (a
+    key another solver accepts is dropped, so one ``--set`` serves every solver compared)."""
     given = data.get("solver")
     old: dict[str, Any] = given if isinstance(given, dict) else {}
     entry = SOLVERS.get(algorithm)
-    keep = {k: v for k, v in old.items() if entry is not None and k in entry.config.model_fields}
+    known = {k for e in SOLVERS.values() for k in e.config.model_fields}
+    typed = {k for k in old if ("solver", k) in source.overrides or ("solver",) in source.overrides}
+    keep = {k: v for k, v in old.items()
+            if (entry is not None and k in entry.config.model_fields)
+            or (k in typed and k not in known)}
     data["solver"] = {**keep, "algorithm": algorithm}
     source.overrides[("solver", "algorithm")] = f"--solver {algorithm}"
 

@@ -467,3 +467,17 @@ def test_several_specs_need_an_output_directory(runner: CliRunner, tmp_path: Pat
     same = runner.invoke(app, ["solve", str(forest), str(forest), "-o", str(tmp_path / "d")])
     assert same.exit_code == 2 and "two specs would write" in same.stderr
     assert not (tmp_path / "d").exists()  # refused before anything ran or was made
+
+
+def test_a_misspelt_set_key_is_refused_with_solver_too(runner: CliRunner, tmp_path: Path) -> None:
+    """``--solver ALG`` drops the spec's keys ALG does not take, but not the keys set on the
+    command line: a misspelt one is the same located "did you mean" error as without it."""
+    spec = Path(__file__).resolve().parents[1] / "specs" / "learn_frozen_lake_ppo.yaml"
+    for extra in ([], ["--solver", "ppo"]):
+        result = runner.invoke(app, ["solve", str(spec), *extra, "--set", "solver.clipp=0.1"])
+        assert result.exit_code == 2, result.output
+        assert "solver.clipp" in result.stderr and "clip" in result.stderr, result.stderr
+    compared = runner.invoke(app, ["compare", str(spec), "--solver", "ppo,reinforce", "--seeds",
+                                   "1", "--set", "solver.clipp=0.1"])
+    assert compared.exit_code == 2, compared.output
+    assert "did you mean 'clip'" in compared.stderr, compared.stderr
