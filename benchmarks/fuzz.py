@@ -81,8 +81,7 @@ def main() -> int:
     for line, n in failures.most_common(12):
         print(f"    {n:5d}  {line}")
     print(f"  cases with findings: {len(findings)}")
-    kinds = Counter(f.split(":", 1)[0] + ":" + f.split(":", 1)[1][:60]
-                    for _, v in findings for f in v.findings)
+    kinds = Counter(finding_kind(f) for _, v in findings for f in v.findings)
     for kind, n in kinds.most_common():
         print(f"    {n:5d}  {kind}")
     if args.save is not None:
@@ -90,6 +89,13 @@ def main() -> int:
             for i, verdict in findings:
                 f.write(f'{{"case": {i}, "verdict": {fuzzing.to_json(verdict)}}}\n')
     return 1 if findings else 0
+
+
+def finding_kind(finding: str) -> str:
+    """A finding cut to its kind for counting: ``command: the first 60 characters``; a finding
+    without a ``command:`` prefix is its own first 60 characters."""
+    command, sep, rest = finding.partition(":")
+    return f"{command}:{rest[:60]}" if sep else finding[:60]
 
 
 if __name__ == "__main__":

@@ -49,3 +49,19 @@ def test_the_judge_catches_a_crash(worker) -> None:
     assert fuzzing.judge(case, run, "bad.yaml")
     unlocated = fuzzing.Run(["validate", "bad.yaml"], 2, "", "bad.yaml: something", ["SpecError"])
     assert fuzzing.judge(case, unlocated, "bad.yaml")
+
+
+def test_the_fuzz_benchmark_counts_a_finding_without_a_command_prefix() -> None:
+    """benchmarks/fuzz.py summarized its findings by ``command: text`` and crashed (IndexError)
+    on one without the colon, before ``--save`` wrote anything."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[1] / "benchmarks" / "fuzz.py"
+    spec = importlib.util.spec_from_file_location("fuzz_benchmark", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    assert module.finding_kind("validate accepted what solve refuses with exit 2") == \
+        "validate accepted what solve refuses with exit 2"
+    assert module.finding_kind("solve: " + "x" * 100) == "solve: " + "x" * 59
