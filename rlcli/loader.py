@@ -358,6 +358,27 @@ class _Builder:
         return out
 
 
+# C0 and C1 control characters but tab and newline: a spec's names, labels and descriptions are
+# printed to terminals, where an escape sequence would act (clear the screen, fake a colour).
+_CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f]")
+
+
+def _control_characters(data: Any, path: Path = ()) -> Iterator[Issue]:
+    """An issue for each key or string value of ``data`` holding a control character, named by
+    its code point (the text itself is not echoed)."""
+    items = data.items() if isinstance(data, dict) else enumerate(data) \
+        if isinstance(data, list) else ()
+    for key, value in items:
+        here = (*path, _path_key(key))
+        for text, is_key in ((key, True), (value, False)):
+            found = _CONTROL.search(text) if isinstance(text, str) else None
+            if found is not None:
+                yield Issue(here, f"holds the control character U+{ord(found.group()):04X}; "
+                                  "a spec's text must be printable", key=is_key)
+        if isinstance(value, dict | list):
+            yield from _control_characters(value, here)
+
+
 def parse_yaml(text: str, name: str, *, libyaml: bool | None = None) -> tuple[Any, Source]:
     """Parse one YAML document, returning its data and a ``Source`` that can locate its values."""
     libyaml = USE_LIBYAML if libyaml is None else libyaml
@@ -375,6 +396,10 @@ def parse_yaml(text: str, name: str, *, libyaml: bool | None = None) -> tuple[An
         if builder.duplicates:
             issues, lines = zip(*builder.duplicates, strict=True)
             raise SpecError(list(issues), lines=list(lines))
+        # the reader refuses raw control characters; only a double-quoted escape makes one
+        controls = list(_control_characters(data)) if "\\" in text else []
+        if controls:
+            raise source.error(controls)
         return data, source
     except _TooDeep as exc:
         raise exc.error(name) from None

@@ -481,3 +481,29 @@ def test_a_misspelt_set_key_is_refused_with_solver_too(runner: CliRunner, tmp_pa
                                    "1", "--set", "solver.clipp=0.1"])
     assert compared.exit_code == 2, compared.output
     assert "did you mean 'clip'" in compared.stderr, compared.stderr
+
+
+@pytest.mark.parametrize("where", ['name: "\\e[2J"', 'description: "ok\\x1b[31mFAKE OK"',
+                                   'label: "\\u009b2J"'])
+def test_a_control_character_in_a_spec_is_refused_not_printed(
+        runner: CliRunner, tmp_path: Path, where: str) -> None:
+    """A spec's names and descriptions are printed to terminals, where an escape sequence
+    written in a double-quoted YAML string would act: refused, located, the text not echoed."""
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(f"{where}\nproblem: {{kind: forest}}\n", encoding="utf-8")
+    result = runner.invoke(app, ["validate", str(spec)])
+    assert result.exit_code == 2, result.output
+    assert "\x1b" not in result.output and "\x9b" not in result.output
+    assert re.search(r"spec\.yaml:1:\d+: \w+: holds the control character U\+00(1B|9B)",
+                     result.stderr), result.stderr
+
+
+def test_a_control_character_in_a_state_name_is_refused(runner: CliRunner,
+                                                        tmp_path: Path) -> None:
+    spec = tmp_path / "spec.yaml"
+    spec.write_text('problem:\n  kind: tabular\n  states: ["a\\e[2J", b]\n  actions: [go]\n'
+                    '  transitions: {}\n', encoding="utf-8")
+    result = runner.invoke(app, ["validate", str(spec)])
+    assert result.exit_code == 2 and "\x1b" not in result.output
+    assert "spec.yaml:3:12: problem.states[0]: holds the control character U+001B" in \
+        result.stderr, result.stderr
