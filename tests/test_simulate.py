@@ -414,9 +414,39 @@ def test_policy_file_that_is_not_a_result(runner: CliRunner, tmp_path: Path, con
     assert err.count("\n") == 1, err  # one line
 
 
+@pytest.mark.parametrize("probabilities", ["[[-1, 1], [0.5, 0.5], [0.5, 0.5]]",
+                                           "[[NaN, 1], [0.5, 0.5], [0.5, 0.5]]",
+                                           "[[1], [0.5, 0.5], [0.5, 0.5]]"])
+def test_result_probabilities_that_are_not_a_policy(runner: CliRunner, tmp_path: Path,
+                                                    probabilities: str) -> None:
+    """π = [−1, 1] sums to 1 but is not a distribution; NaN is not a number; a row with fewer
+    entries than actions is not π(· | x): refused, not valued."""
+    bad = tmp_path / "bad.json"
+    bad.write_text('{"states": ["one", "two", "three"], "policy": ["bet", "bet", "bet"], '
+                   f'"actions": ["stop", "bet"], "policy_probabilities": {probabilities}}}',
+                   encoding="utf-8")
+    err = refused(runner, tmp_path, GAMBLE, "--policy", bad)
+    assert "is not a result JSON written by rlcli solve" in err, err
+    assert err.count("\n") == 1, err
+
+
+@pytest.mark.parametrize("content", ["/dev/zero", "deep"])
+def test_policy_file_that_would_not_end(runner: CliRunner, tmp_path: Path, content: str) -> None:
+    """/dev/zero (read until memory ran out) and a 100,000-deep JSON (RecursionError on the
+    last-resort line): both a located, one-line refusal."""
+    bad = tmp_path / "bad.json"
+    if content == "/dev/zero":
+        bad.symlink_to("/dev/zero")
+    else:
+        bad.write_text("[" * 100_000 + "]" * 100_000, encoding="utf-8")
+    err = refused(runner, tmp_path, FROZEN_LAKE, "--policy", bad)
+    assert "not a result JSON written by rlcli solve" in err, err
+    assert err.count("\n") == 1, err
+
+
 def test_policy_file_that_is_a_directory(runner: CliRunner, tmp_path: Path) -> None:
     err = refused(runner, tmp_path, FROZEN_LAKE, "--policy", tmp_path)
-    assert "is not a result JSON" in err, err
+    assert "is a directory, not a result JSON" in err, err
 
 
 def test_policy_file_for_other_states(runner: CliRunner, tmp_path: Path) -> None:

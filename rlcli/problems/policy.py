@@ -92,23 +92,16 @@ def _from_result(
     This is the one reader of result policies (``policy: {kind: result}`` and ``simulate
     --policy``); every problem with the file is an issue at ``policy.path``.
     """
-    path = Path(policy.path)
-    if not path.is_absolute() and spec_dir is not None:
-        path = spec_dir / path
+    path = _resolve(policy, spec_dir)
 
     def refuse(message: str) -> SpecError:
         return SpecError([Issue(("policy", "path"), message)])
 
     not_a_result = f"{str(path)!r} is not a result JSON written by rlcli solve"
-    try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-        states, actions = data["states"], data["policy"]
-        if not (isinstance(states, list) and isinstance(actions, list)):
-            raise ValueError(not_a_result)
-    except FileNotFoundError:
-        raise refuse(f"no such result file {str(path)!r}") from None
-    except (OSError, ValueError, KeyError, TypeError):
-        raise refuse(f"{not_a_result} (it needs 'states' and 'policy' lists)") from None
+    data = read_result(policy, spec_dir)
+    states, actions = data.get("states"), data.get("policy")
+    if not (isinstance(states, list) and isinstance(actions, list)):
+        raise refuse(f"{not_a_result} (it needs 'states' and 'policy' lists)")
     if actions and isinstance(actions[0], list):
         raise refuse("the result holds a time-varying (finite-horizon) policy; "
                      "a stationary policy is needed here")
@@ -122,13 +115,19 @@ def _from_result(
             raise refuse(mismatch)
         for i, state in enumerate(states):
             if probs is not None and probs[i] is not None:
-                row = {str(a): _probability(p)
-                       for a, p in zip(data["actions"], probs[i], strict=False) if p != 0}
+                if len(probs[i]) != len(data["actions"]):
+                    raise refuse(f"{not_a_result} (state {i + 1}'s probabilities are not one "
+                                 "per action)")
+                row = {str(a): _probability(p, probability=True)
+                       for a, p in zip(data["actions"], probs[i], strict=True) if p != 0}
             elif actions[i] is None:
                 continue  # terminal in the result
             else:
                 row = {str(actions[i]): 1.0}
             table[str(state)] = (row, ("path",))
+    except _NotAProbability:
+        raise refuse(f"{not_a_result} (a probability in its 'policy_probabilities' is not a "
+                     "number in [0, 1])") from None
     except (TypeError, KeyError, AttributeError):
         raise refuse(f"{not_a_result} (its 'policy' entries are not action names)") from None
     return table
@@ -177,24 +176,48 @@ def _resolve(policy: ResultPolicy, spec_dir: Path | None) -> Path:
     return spec_dir / path if not path.is_absolute() and spec_dir is not None else path
 
 
+# A result file may come from a pull request: only a regular file, read to at most this many
+# bytes (a result of 10⁶ states with its values and Q-values is well under it).
+RESULT_BYTES = 1 << 30
+
+
 def read_result(policy: ResultPolicy, spec_dir: Path | None) -> dict[str, Any]:
+    """The JSON object of a result file (the one reader of ``policy: {kind: result}`` and
+    ``simulate --policy``): a regular file, bounded, parsed without echoing its bytes."""
     path = _resolve(policy, spec_dir)
+
+    def refuse(why: str) -> SpecError:
+        return SpecError([Issue(("policy", "path"), f"{str(path)!r} {why}")])
+
+    if not path.exists():
+        raise SpecError([Issue(("policy", "path"), f"no such result file {str(path)!r}")])
+    if path.is_dir():
+        raise refuse("is a directory, not a result JSON written by rlcli solve")
+    if not path.is_file():  # a device (/dev/zero) or a pipe: never read
+        raise refuse("is not a regular file, so not a result JSON written by rlcli solve")
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise SpecError([Issue(("policy", "path"), f"no such result file {str(path)!r}")]) from None
-    except (OSError, ValueError):
-        raise SpecError([Issue(("policy", "path"), f"{str(path)!r} is not a result JSON written "
-                                                    "by rlcli solve")]) from None
+        with path.open("rb") as f:
+            raw = f.read(RESULT_BYTES + 1)
+        if len(raw) > RESULT_BYTES:
+            raise refuse(f"is larger than {RESULT_BYTES:,} bytes; not a result of rlcli solve")
+        data = json.loads(raw.decode("utf-8"))
+    except (OSError, ValueError, RecursionError):  # RecursionError: JSON nested too deeply
+        raise refuse("is not a result JSON written by rlcli solve") from None
     if not isinstance(data, dict):
-        raise SpecError([Issue(("policy", "path"), f"{str(path)!r} is not a result JSON written "
-                                                    "by rlcli solve")])
+        raise refuse("is not a result JSON written by rlcli solve")
     return data
 
 
-def _probability(p: Any) -> float:
+class _NotAProbability(ValueError):
+    """A result's policy probability outside [0, 1] (or NaN)."""
+
+
+def _probability(p: Any, probability: bool = False) -> float:
+    """A number from a result; with ``probability``, one in [0, 1]."""
     if isinstance(p, bool) or not isinstance(p, int | float):
         raise TypeError(p)
+    if probability and not 0.0 <= p <= 1.0:  # also NaN
+        raise _NotAProbability(p)
     return float(p)
 
 
