@@ -229,11 +229,18 @@ def _path_key(key: Any) -> str | int:
     return key if isinstance(key, int | str) else str(key)
 
 
+# An integer written with more digits than this is read as ±infinity, which every bound of the
+# spec then refuses at its place (Python refuses to convert past 4300 digits at all).
+_MAX_INT_DIGITS = 1000
+
+
 def _scalar(loader: Any, node: yaml.ScalarNode) -> Any:
     """A scalar node's value, as PyYAML's safe constructor builds it (a mapping key, say)."""
     tag, value = node.tag, node.value
     if tag == _STR_TAG:
         return value
+    if tag == _INT_TAG and len(value) > _MAX_INT_DIGITS:
+        return float("-inf") if value.startswith("-") else float("inf")
     # Fast paths for the plain decimal forms, where Python reads the text exactly as PyYAML's
     # constructors do (which also handle 1_000, 0x1f, 017, 1:30, .inf and .nan).
     if tag == _FLOAT_TAG and "_" not in value and ":" not in value:

@@ -234,3 +234,22 @@ def test_the_pure_composer_can_be_chosen(monkeypatch) -> None:
     monkeypatch.setattr(loader, "USE_LIBYAML", False)
     _, source = loader.parse_yaml("a: 1\n", "doc.yaml")
     assert source.libyaml is False
+
+
+@pytest.mark.parametrize("where", ["seed: {n}\nproblem: {{kind: forest}}",
+                                   "problem: {{kind: forest, states: {n}}}",
+                                   "problem: {{kind: forest, discount: -{n}}}"])
+def test_an_integer_of_thousands_of_digits_is_a_located_error(tmp_path, where: str) -> None:
+    """Python refuses to read an integer of more than 4300 digits (a ValueError that reached
+    the last-resort line); past 1000 digits rlcli reads it as ±infinity, which the field's own
+    bound refuses at its place."""
+    from typer.testing import CliRunner
+
+    from rlcli.cli import app
+
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(where.format(n="1" + "0" * 5000) + "\n", encoding="utf-8")
+    result = CliRunner().invoke(app, ["validate", str(spec)])
+    assert result.exit_code == 2, result.output
+    assert "error:" not in result.stderr and "Traceback" not in result.output
+    assert result.stderr.startswith(f"{spec}:1:"), result.stderr
