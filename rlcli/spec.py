@@ -144,6 +144,9 @@ class Discretize(Strict):
 class Measure:
     description: str
     higher_is_better: bool
+    # a score of the answer (gated by ``--baseline`` by default), not what it cost to get
+    # (time, iterations: gated only when named, as they change with the machine and budget)
+    quality: bool = True
 
 
 MEASURES: dict[str, Measure] = {
@@ -168,12 +171,13 @@ MEASURES: dict[str, Measure] = {
     "success_fraction": Measure(
         "continuous systems: the share of evaluation episodes that did the task (balance held, "
         "swing-up done, goal reached)", True),
-    "iterations": Measure("sweeps, episodes (tabular) or updates (policy gradients)", False),
+    "iterations": Measure("sweeps, episodes (tabular) or updates (policy gradients)", False,
+                          quality=False),
     "error_bound": Measure(
         "exact solvers: the certified bound on ‖V − V*‖∞ (learners report q_error, "
         "policy_value, value_error or gain_error instead)", False),
     "converged": Measure("1 if the solver met its tolerance or spent its budget, else 0", True),
-    "wall_time_s": Measure("seconds the solve took", False),
+    "wall_time_s": Measure("seconds the solve took", False, quality=False),
 }
 
 

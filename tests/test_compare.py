@@ -420,6 +420,17 @@ def test_a_baseline_flags_significant_regressions_only(small: report.Comparison,
                                "--seeds", "3", "--set", "solver.episodes=300", "--jobs", "1",
                                "-q", "--baseline", str(stored)])
     assert done.exit_code == 4 and "regression:" in done.output
+    faster = small.to_dict()  # a baseline from a faster machine and a smaller budget
+    for agg in faster["aggregates"]:
+        if agg["measure"] in ("wall_time_s", "iterations"):
+            agg["mean"], agg["ci95"] = -1.0, [-1.0, -1.0]
+    timed = report.summarize(small.plan, small.outcomes, backend="process", jobs=1,
+                             wall_time_s=0.0, baseline=faster)
+    assert timed.regressions == () and timed.exit_code == 0
+    named = replace(small.plan, metrics=("q_error", "wall_time_s"))
+    gated = report.summarize(named, small.outcomes, backend="process", jobs=1,
+                             wall_time_s=0.0, baseline=faster)
+    assert {r.measure for r in gated.regressions} == {"wall_time_s"}
     bad = write(tmp_path / "bad.json", "[1, 2]")
     refused = runner.invoke(app, ["compare", str(Q_SPEC), "--baseline", str(bad)])
     assert refused.exit_code == 2 and "not a comparison written by" in refused.output

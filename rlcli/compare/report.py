@@ -439,10 +439,15 @@ ROUNDING = 1e-9
 def _regressions(plan: Plan, aggregates: Mapping[tuple[int, str], Aggregate],
                  baseline: Mapping[str, Any]) -> list[Regression]:
     """A measure regressed when it moved the worse way and the two 95% CIs do not overlap:
-    noise within the intervals is not flagged. With one seed there is no interval: no check."""
+    noise within the intervals is not flagged. With one seed there is no interval: no check.
+    The scores of the answers are checked; what they cost (wall time, iterations) only when
+    the comparison names it in its metrics, since a faster baseline machine or a bigger budget
+    is not a regression."""
     old = {(a["run"], a["measure"]): a for a in baseline["aggregates"]}
     out = []
     for (i, m), new in aggregates.items():
+        if not (MEASURES[m].quality or m in (plan.metrics or ())):
+            continue
         before = old.get((plan.variants[i].id, m))
         if before is None or new.ci95 is None or before.get("ci95") is None:
             continue
