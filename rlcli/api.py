@@ -335,6 +335,9 @@ def prepare(loaded: Loaded, *, simulating: bool = False,
         with np.errstate(over="ignore", invalid="ignore"):
             model = PROBLEMS[spec.problem.kind].build(spec.problem, spec.seed)
         if simulating and model.family in SYSTEM_FAMILIES:
+            entry = SOLVERS.get(spec.solver.algorithm) if spec.solver is not None else None
+            if entry is not None and entry.check is not None and spec.discretize is None:
+                entry.check(model, spec.solver, loaded.directory)  # what validate refuses
             return _simulated_system(loaded, model, policy_file)
         if spec.solver is None:  # a simulator: no solver, nothing for one to check
             return Prepared(loaded, model, None)

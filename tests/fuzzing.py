@@ -44,7 +44,8 @@ tables, or ``--output`` to a ``.json`` or ``.npz`` file.
 - each command finishes within the time cap. A timeout is a finding, unless the spec asks for
   a long run (``long_run_requested``: a ``BUDGET_KEYS`` setting ≥ ``LARGE_BUDGET``, e.g.
   ``episodes: 10**12`` or ``horizon: 10**5``, or ``tolerance: 1e-300``, which only
-  ``max_iterations`` ends), counted as ``timeout (long run requested)``.
+  ``max_iterations`` ends, or a policy-gradient learner on lqr with its default budget of
+  6·10⁶ steps), counted as ``timeout (long run requested)``.
 """
 
 from __future__ import annotations
@@ -487,16 +488,29 @@ _LOCATED = re.compile(r"^(?P<file>.+?):(?P<line>\d+):(?P<col>\d+): \S")
 ALLOWED_EXIT_1 = frozenset({"ModelError", "SolverError"})
 
 
+# The policy-gradient learners; on an lqr problem their default budget is 6,400 episodes of up
+# to 1,000 steps (README, "Policy gradients": 6·10⁶ steps, several seconds a seed).
+GRADIENT_LEARNERS = frozenset({"reinforce", "actor_critic", "off_policy_pg", "ppo", "dpg"})
+
+
 def long_run_requested(data: bytes) -> bool:
-    """Whether the spec asks for a long run: a budget setting ≥ ``LARGE_BUDGET``, or a
+    """Whether the spec asks for a long run: a budget setting ≥ ``LARGE_BUDGET``, a
     ``tolerance`` below ``TINY_TOLERANCE``, which float64 cannot certify, so the solver runs to
-    ``max_iterations`` (10^4 sweeps by default)."""
+    ``max_iterations`` (10^4 sweeps by default), or a policy-gradient learner on lqr with its
+    default budget of millions of steps."""
     doc = _parse(data)
-    return doc is not None and any(
+    return doc is not None and (any(
         isinstance(v, int | float) and not isinstance(v, bool)
         and ((path[-1] in BUDGET_KEYS and v >= LARGE_BUDGET)
              or (path[-1] == "tolerance" and 0 < v < TINY_TOLERANCE))
-        for path, v in _nodes(doc))
+        for path, v in _nodes(doc)) or _default_lq_learning(doc))
+
+
+def _default_lq_learning(doc: Any) -> bool:
+    problem, solver = doc.get("problem"), doc.get("solver")
+    return (isinstance(problem, dict) and problem.get("kind") == "lqr"
+            and isinstance(solver, dict) and solver.get("algorithm") in GRADIENT_LEARNERS
+            and "episodes" not in solver and "steps" not in solver)
 
 
 def located(line: str, file: str, data: bytes) -> bool:

@@ -122,3 +122,17 @@ def test_the_command_draws_charts_and_frames(tmp_path: Path) -> None:
     assert "did the task" in result.stdout and "●" in result.stdout
     data = json.loads(out.read_text())
     assert data["episodes"] == 10 and data["problem"] == "pendulum"
+
+
+def test_simulate_refuses_the_solver_section_validate_refuses(tmp_path: Path) -> None:
+    """acrobot.yaml with `algorithm: td3` (a box learner on discrete actions): validate
+    refused it while simulate ran it; both refuse it now, at the same place."""
+    spec = tmp_path / "acrobot.yaml"
+    shipped = Path(__file__).resolve().parents[1] / "specs" / "acrobot.yaml"
+    spec.write_text(shipped.read_text(encoding="utf-8")
+                    + "solver:\n  algorithm: td3\n", encoding="utf-8")
+    outputs = [runner.invoke(app, [command, str(spec), *extra])
+               for command, extra in (("validate", []), ("simulate", ["--episodes", "2"]))]
+    assert [o.exit_code for o in outputs] == [2, 2], [o.output for o in outputs]
+    assert outputs[0].stderr == outputs[1].stderr
+    assert "td3 acts on an input box" in outputs[1].stderr
