@@ -131,6 +131,54 @@ def test_the_cache_runs_only_what_changed(tmp_path: Path) -> None:
     assert mixed.cache == (2, 4)  # q_learning's first two seeds were kept
 
 
+def test_a_cache_entry_is_trusted_only_as_far_as_it_checks_out(tmp_path: Path, capsys) -> None:
+    """A cache shared with pull-request jobs: a result edited in place (a better
+    optimality_ratio), another seed's entry copied over this one's, an entry that is /dev/zero
+    or not an entry at all — each a miss, and the task runs again (its own result back)."""
+    plan = study.from_arguments([Q_SPEC], ["q_learning"], [], FAST, 2)
+    cache = tmp_path / "cache"
+    first = session.compare(plan, jobs=1, cache=cache)
+    one, two = (cache / f"{t.key}.json" for t in plan.tasks)
+    entry = json.loads(one.read_text())
+    result = json.loads(entry["result"])
+    result["optimality_ratio"] = 1.0
+    one.write_text(json.dumps({**entry, "result": json.dumps(result)}))  # tampered
+    two.write_text(json.dumps(entry))  # seed 0's entry as seed 1's
+    again = session.compare(plan, jobs=1, cache=cache)
+    assert again.cache == (0, 2)
+    assert [without_times(o.result or "") for o in again.outcomes] == \
+        [without_times(o.result or "") for o in first.outcomes]
+    for bad in (one, two):
+        bad.unlink()
+    one.symlink_to("/dev/zero")
+    two.write_text("[" * 100_000 + "]" * 100_000)
+    assert session.compare(plan, jobs=1, cache=cache).cache == (0, 2)
+
+
+def test_a_cache_that_cannot_be_written_is_a_warning(tmp_path: Path) -> None:
+    """A directory where an entry goes (or a full disk): the comparison finishes and writes its
+    output; one warning says the results were not kept."""
+    plan = study.from_arguments([Q_SPEC], ["q_learning"], [], FAST, 1)
+    cache = tmp_path / "cache"
+    (cache / f"{plan.tasks[0].key}.json").mkdir(parents=True)
+    out = tmp_path / "c.json"
+    done = runner.invoke(app, ["compare", str(Q_SPEC), "--solver", "q_learning", "--seeds", "1",
+                               *[a for s in FAST for a in ("--set", s)], "--jobs", "1", "-q",
+                               "--cache", str(cache), "--output", str(out)])
+    assert done.exit_code == 0, done.output
+    assert "warning: --cache" in done.stderr and out.is_file()
+
+
+def test_the_cache_key_follows_rlcli_s_code(monkeypatch) -> None:
+    """The key held only the version string, a constant: after a code change a cached run gave
+    the old code's result. It hashes rlcli's sources and the numeric libraries' versions."""
+    loaded = api.load(Q_SPEC)
+    key = study.cache_key(loaded, 1)
+    assert study.code_fingerprint() == study.code_fingerprint()  # computed once
+    monkeypatch.setattr(study, "code_fingerprint", lambda: "other code")
+    assert study.cache_key(loaded, 1) != key
+
+
 def test_the_cache_key_follows_the_normalized_spec_and_the_arrays_read(tmp_path: Path) -> None:
     for name in ("tabular_files.yaml", "tabular_files_P.npz", "tabular_files_R.csv"):
         shutil.copy(SPECS / name, tmp_path / name)

@@ -8,9 +8,11 @@ executor, leaving the tasks that had not finished as ``interrupted``.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import multiprocessing
 import signal
+import sys
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
@@ -164,9 +166,18 @@ def _serve(conn: Any) -> None:
         conn.send(execute(task))
 
 
+# A cache entry holds one result; one of 60,000 episodes is ~4 MB. Past this it is not read.
+CACHE_ENTRY_BYTES = 256 << 20
+
+
 class Cache:
     """Results kept by task key (``DIR/<key>.json``): a study run again only runs what
-    changed. Writes are atomic, so an interrupted write leaves no half file."""
+    changed. Writes are atomic, so an interrupted write leaves no half file.
+
+    A cache may be shared with other jobs (a CI cache restored for a pull request), so an entry
+    is trusted only as far as it checks out: a regular file of bounded size holding its own key
+    and the SHA-256 of its result, both matching — anything else is a miss, and the task runs.
+    A cache is an optimization: an entry that cannot be written is a warning, not a failure."""
 
     def __init__(self, directory: Path):
         try:
@@ -177,26 +188,48 @@ class Cache:
         self.directory = directory
         self.hits = 0
         self.misses = 0
+        self.unwritten = 0
 
     def get(self, task: Task) -> Outcome | None:
-        path = self.directory / f"{task.key}.json"
-        try:
-            text = path.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError):
+        entry = self._read(self.directory / f"{task.key}.json", task.key)
+        if entry is None:
             self.misses += 1
             return None
-        try:
-            converged = json.loads(text).get("converged")
-        except (ValueError, AttributeError):  # not a result: run the task again
-            self.misses += 1
-            return None
+        text, converged = entry
         self.hits += 1
-        return finished(task, text, bool(converged), cached=True)
+        return finished(task, text, converged, cached=True)
+
+    @staticmethod
+    def _read(path: Path, key: str) -> tuple[str, bool] | None:
+        """The entry's result and whether it converged, if the entry checks out."""
+        try:
+            if not path.is_file() or path.stat().st_size > CACHE_ENTRY_BYTES:
+                return None  # a device, a directory, or too large to be a result
+            entry = json.loads(path.read_bytes())
+            text = entry["result"]
+            if entry["key"] != key or entry["sha256"] != _digest(text):
+                return None  # another task's result, or a changed one
+            converged = json.loads(text)["converged"]
+        except (OSError, ValueError, RecursionError, KeyError, TypeError):
+            return None  # not an entry of this cache: run the task again
+        return text, bool(converged)
 
     def put(self, outcome: Outcome) -> None:
-        if outcome.status == "ok" and outcome.result is not None:
-            atomic_write(self.directory / f"{outcome.task.key}.json",
-                         outcome.result.encode("utf-8"))
+        if outcome.status != "ok" or outcome.result is None:
+            return
+        key = outcome.task.key
+        entry = {"key": key, "sha256": _digest(outcome.result), "result": outcome.result}
+        try:
+            atomic_write(self.directory / f"{key}.json", json.dumps(entry).encode("utf-8"))
+        except (OSError, RlcliError):  # a full disk, a file size limit, a directory in the way
+            self.unwritten += 1
+            if self.unwritten == 1:
+                print(f"warning: --cache {self.directory}: a result could not be kept there; "
+                      "the comparison goes on without caching it", file=sys.stderr)
+
+
+def _digest(text: str) -> str:
+    return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
 def split_cached(tasks: Iterable[Task], cache: Cache | None) -> tuple[list[Outcome], list[Task]]:

@@ -9,6 +9,7 @@ so bad input costs nothing (exit 2); each (variant, seed) becomes a ``Task`` —
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import itertools
 import json
@@ -237,14 +238,40 @@ def _distinct(variants: list[Variant]) -> list[Variant]:
 
 def cache_key(loaded: Loaded, seed: int) -> str:
     """A hash of the normalized spec (every default filled in, overrides applied) with this
-    seed, the contents of the arrays it reads, and rlcli's version."""
+    seed, the contents of the arrays it reads, and the code that computes the result: rlcli's
+    own source files and the versions of the libraries its numbers depend on."""
     spec = loaded.spec.model_copy(update={"seed": seed}).model_dump(mode="json", warnings=False)
     files = {}
     for name in _files(spec):
         where = (loaded.directory or Path()) / name
         files[name] = hashlib.sha256(where.read_bytes()).hexdigest() if where.is_file() else None
-    text = json.dumps({"rlcli": __version__, "spec": spec, "files": files}, sort_keys=True)
+    text = json.dumps({"code": code_fingerprint(), "spec": spec, "files": files},
+                      sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+
+# The libraries whose versions change rlcli's numbers (a result cached under one is not another's).
+NUMERIC_LIBRARIES = ("numpy", "scipy", "numba", "jax", "jaxlib", "optax", "gymnasium")
+
+
+@functools.cache
+def code_fingerprint() -> str:
+    """A hash of every rlcli source file and the numeric libraries' versions: after any change
+    of the code, a cached result is not this code's answer (``__version__`` alone did not
+    change with it)."""
+    from importlib import metadata
+
+    digest = hashlib.sha256(__version__.encode())
+    root = Path(__file__).resolve().parents[1]
+    for path in sorted(root.rglob("*.py")):
+        digest.update(path.relative_to(root).as_posix().encode() + b"\0" + path.read_bytes())
+    for name in NUMERIC_LIBRARIES:
+        try:
+            version = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            version = "absent"
+        digest.update(f"{name}={version};".encode())
+    return digest.hexdigest()
 
 
 def _files(node: Any) -> list[str]:
