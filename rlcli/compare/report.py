@@ -328,7 +328,8 @@ def _aggregates(plan: Plan, measured: tuple[tuple[dict[str, float], ...], ...],
             found = {i: v for i, v in found.items() if v.size}
             agg = {i: _aggregate(v, rng) for i, v in found.items()}
             order = list(agg)
-            ranked = stats.ranks([agg[i].mean for i in order],
+            # by the IQM, robust to a few bad seeds (rliable's recommendation), shown beside it
+            ranked = stats.ranks([agg[i].iqm for i in order],
                                  higher_is_better=MEASURES[m].higher_is_better)
             for i, r in zip(order, ranked, strict=True):
                 out[(i, m)] = replace(agg[i], rank=r)

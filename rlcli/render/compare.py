@@ -76,7 +76,7 @@ def _table(c: Comparison, problem: str, members: list[int]) -> RenderableType:
         table.add_column(f"{m} {arrow}", justify="right")
         if m == primary:
             table.add_column("IQM [95% CI]", justify="right")
-            table.add_column("rank", justify="right")
+            table.add_column("rank (IQM)", justify="right")
     table.add_column("runs", justify="right")
     for i in members:
         v = c.plan.variants[i]
