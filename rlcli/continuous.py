@@ -424,6 +424,7 @@ def rollout(system: System, controller: Controller, episodes: int, rng: np.rando
     m = len(inputs[0]) if inputs else 0
     success = None
     if system.success is not None:
-        success = np.asarray(system.success(OPS, x, terminated), bool)
+        with np.errstate(all="ignore"):  # sqrt(-1) in a spec's expression is NaN: not a success
+            success = np.asarray(system.success(OPS, x, terminated), bool)
     return Rollouts(returns, undiscounted, lengths, terminated, success, np.array(states),
                     np.array(inputs).reshape(len(inputs), m), np.array(rewards))

@@ -136,3 +136,19 @@ def test_simulate_refuses_the_solver_section_validate_refuses(tmp_path: Path) ->
     assert [o.exit_code for o in outputs] == [2, 2], [o.output for o in outputs]
     assert outputs[0].stderr == outputs[1].stderr
     assert "td3 acts on an input box" in outputs[1].stderr
+
+
+def test_a_success_expression_with_an_invalid_value_warns_nothing(tmp_path: Path) -> None:
+    """`success: "sqrt(theta - 100) < 1"` takes the square root of a negative number: NaN, so
+    not a success — and no numpy RuntimeWarning on stderr, which is rlcli's own channel."""
+    shipped = Path(__file__).resolve().parents[1] / "specs" / "dynamics_damped_pendulum.yaml"
+    text = shipped.read_text(encoding="utf-8")
+    assert 'success: "abs(theta) < 0.1 and abs(omega) < 0.5"' in text
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(text.replace('success: "abs(theta) < 0.1 and abs(omega) < 0.5"',
+                                 'success: "sqrt(theta - 100) < 1"'), encoding="utf-8")
+    done = runner.invoke(app, ["simulate", str(spec), "--set", "policy={kind: zero}", "--json",
+                               "--episodes", "5"])
+    assert done.exit_code == 0, done.output
+    assert "Warning" not in done.stderr, done.stderr
+    assert json.loads(done.stdout)["success_fraction"] == 0.0
