@@ -207,8 +207,9 @@ class Reader:
         return self._numeric(np.load(f, allow_pickle=False), label)
 
     def _npz(self, f: Any) -> dict[str, np.ndarray] | None:
-        """One .npy array per action in a zip archive; each member's size is checked in the
-        archive's directory, and its header, before it is decompressed."""
+        """One .npy array per action in a zip archive: the members' decompressed sizes are
+        checked in the archive's directory before any is decompressed (zipfile then reads no
+        more than those sizes), and each member's header before it is read as an array."""
         with zipfile.ZipFile(f) as archive:
             members = archive.infolist()
             if sum(m.file_size for m in members) > self._limit():
