@@ -19,7 +19,9 @@ on a noisy 2-core machine, where each test took the time noted (≈ 1–8 s; the
 Settings that matter (found by search; the defaults do not meet these targets in this time):
 - finite MDPs: large batches (128–512 episodes) and Adam with step 0.1–0.2; PPO with one
   minibatch per epoch (``minibatch`` ≥ the batch's steps), far faster than minibatches of 64;
-- lqr: a fixed exploration σ = 0.5 (``learn_std: false``, the default); ``max_steps: 50``;
+- lqr (these settings predate the natural-gradient defaults, which
+  ``test_lqr_defaults_from_zero_gain`` tests from K = 0): a fixed exploration σ = 0.5
+  (``learn_std: false``, the default); ``max_steps: 50``;
   REINFORCE on the double integrator with plain SGD (Adam, being diagonal, crawls along the
   flat direction of the cost, which is not an axis). PPO's critic is fit by regression
   (Algorithm 5, line 11): with it GAE(0.95) learns as well as λ = 1 (median gain error 1.0% vs
