@@ -203,9 +203,13 @@ class Cache:
     def _read(path: Path, key: str) -> tuple[str, bool] | None:
         """The entry's result and whether it converged, if the entry checks out."""
         try:
-            if not path.is_file() or path.stat().st_size > CACHE_ENTRY_BYTES:
-                return None  # a device, a directory, or too large to be a result
-            entry = json.loads(path.read_bytes())
+            if not path.is_file():
+                return None  # a device (/dev/zero), a directory
+            with path.open("rb") as f:
+                raw = f.read(CACHE_ENTRY_BYTES + 1)
+            if len(raw) > CACHE_ENTRY_BYTES:
+                return None  # too large to be a result
+            entry = json.loads(raw)
             text = entry["result"]
             if entry["key"] != key or entry["sha256"] != _digest(text):
                 return None  # another task's result, or a changed one
