@@ -132,7 +132,8 @@ class Reader:
                 if suffix == ".npy":
                     return self._npy(f, "")
                 return self._npz(f)
-        except (OSError, ValueError, EOFError, zipfile.BadZipFile) as exc:
+        except (OSError, ValueError, EOFError, zipfile.BadZipFile, RuntimeError,
+                NotImplementedError) as exc:  # zipfile: an encrypted member, an unknown method
             # numpy's and zipfile's messages may quote the file's bytes: say only what failed
             self.add(f"cannot read it as {suffix} ({type(exc).__name__})")
         return None

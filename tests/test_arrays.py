@@ -527,3 +527,24 @@ def test_a_csv_without_a_matrix_says_why(tmp_path: Path, runner: CliRunner, monk
     lines = hostile(tmp_path, runner, monkeypatch, "P.csv")
     assert any(message in line for line in lines), lines
     assert not any("Warning" in line for line in lines), lines
+
+
+def test_an_encrypted_npz_member_is_a_located_error(tmp_path: Path, runner: CliRunner,
+                                                    monkeypatch) -> None:
+    """zipfile raises RuntimeError for an encrypted member (NotImplementedError for an unknown
+    compression method), neither of which is a BadZipFile."""
+    import io
+    import zipfile
+
+    buffer = io.BytesIO()
+    with zipfile.ZipFile(buffer, "w") as archive:
+        for name, matrix in zip(ACTIONS, P, strict=True):
+            member = io.BytesIO()
+            np.save(member, matrix)
+            archive.writestr(f"{name}.npy", member.getvalue())
+    data = bytearray(buffer.getvalue())
+    data[6] |= 1  # the "encrypted" flag, in the first local header and in its directory entry
+    data[data.find(b"PK\x01\x02") + 8] |= 1
+    (tmp_path / "P.npz").write_bytes(bytes(data))
+    lines = hostile(tmp_path, runner, monkeypatch, "P.npz")
+    assert any("cannot read it as .npz (RuntimeError)" in line for line in lines), lines

@@ -148,6 +148,8 @@ def test_a_cache_entry_is_trusted_only_as_far_as_it_checks_out(tmp_path: Path, c
     assert again.cache == (0, 2)
     assert [without_times(o.result or "") for o in again.outcomes] == \
         [without_times(o.result or "") for o in first.outcomes]
+    one.write_text(json.dumps({**entry, "result": 5}))  # not a result's text at all
+    assert session.compare(plan, jobs=1, cache=cache).cache == (1, 1)  # the other entry hits
     for bad in (one, two):
         bad.unlink()
     one.symlink_to("/dev/zero")

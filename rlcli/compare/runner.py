@@ -211,7 +211,8 @@ class Cache:
                 return None  # too large to be a result
             entry = json.loads(raw)
             text = entry["result"]
-            if entry["key"] != key or entry["sha256"] != _digest(text):
+            if not isinstance(text, str) or entry["key"] != key \
+                    or entry["sha256"] != _digest(text):
                 return None  # another task's result, or a changed one
             converged = json.loads(text)["converged"]
         except (OSError, ValueError, RecursionError, KeyError, TypeError):
