@@ -30,6 +30,7 @@ import numpy as np
 from pydantic import Field, PrivateAttr
 
 from .errors import IssueList, did_you_mean
+from .files import read_at_most
 from .spec import Strict
 
 SUFFIXES = (".npy", ".npz", ".csv")
@@ -126,12 +127,10 @@ class Reader:
             self.add("is not a regular file")
             return None
         try:
+            if suffix == ".csv":
+                return self._csv(read_at_most(path, self._limit()))
             with path.open("rb") as f:
-                if suffix == ".csv":
-                    return self._csv(f.read(self._limit() + 1))
-                if suffix == ".npy":
-                    return self._npy(f, "")
-                return self._npz(f)
+                return self._npy(f, "") if suffix == ".npy" else self._npz(f)
         except (OSError, ValueError, EOFError, zipfile.BadZipFile, RuntimeError,
                 NotImplementedError) as exc:  # zipfile: an encrypted member, an unknown method
             # numpy's and zipfile's messages may quote the file's bytes: say only what failed
@@ -146,9 +145,10 @@ class Reader:
         self.add(f"{what} is larger than {self._limit():,} bytes, the most an array for "
                  f"{len(self.actions)} actions and {len(self.states)} states takes")
 
-    def _csv(self, data: bytes) -> np.ndarray | None:
-        """A CSV matrix: one row per line, numbers separated by commas, ``#`` comments."""
-        if len(data) > self._limit():
+    def _csv(self, data: bytes | None) -> np.ndarray | None:
+        """A CSV matrix: one row per line, numbers separated by commas, ``#`` comments (its
+        bytes, or None when there were more than the limit)."""
+        if data is None:
             self._too_large("the file")
             return None
         try:

@@ -19,6 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import Issue, RlcliError, SpecError
+from ..files import read_at_most
 from ..result import atomic_write
 from .study import Task
 
@@ -205,9 +206,8 @@ class Cache:
         try:
             if not path.is_file():
                 return None  # a device (/dev/zero), a directory
-            with path.open("rb") as f:
-                raw = f.read(CACHE_ENTRY_BYTES + 1)
-            if len(raw) > CACHE_ENTRY_BYTES:
+            raw = read_at_most(path, CACHE_ENTRY_BYTES)
+            if raw is None:
                 return None  # too large to be a result
             entry = json.loads(raw)
             text = entry["result"]

@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import Issue, IssueList, SpecError, did_you_mean
+from ..files import read_at_most
 from ..models import FiniteMDP, NumberedNames
 from ..spec import DeterministicPolicy, ResultPolicy, StochasticPolicy
 
@@ -196,9 +197,8 @@ def read_result(policy: ResultPolicy, spec_dir: Path | None) -> dict[str, Any]:
     if not path.is_file():  # a device (/dev/zero) or a pipe: never read
         raise refuse("is not a regular file, so not a result JSON written by rlcli solve")
     try:
-        with path.open("rb") as f:
-            raw = f.read(RESULT_BYTES + 1)
-        if len(raw) > RESULT_BYTES:
+        raw = read_at_most(path, RESULT_BYTES)
+        if raw is None:
             raise refuse(f"is larger than {RESULT_BYTES:,} bytes; not a result of rlcli solve")
         data = json.loads(raw.decode("utf-8"))
     except (OSError, ValueError, RecursionError):  # RecursionError: JSON nested too deeply
