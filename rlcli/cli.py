@@ -22,6 +22,7 @@ import typer  # noqa: E402
 
 from . import __version__  # noqa: E402
 from .defaults import EPISODES, MAX_STEPS  # noqa: E402
+from .errors import printable  # noqa: E402
 
 if TYPE_CHECKING:
     from .solvers.base import StopSignal
@@ -36,7 +37,9 @@ app = typer.Typer(
 
 
 def _stderr(text: str) -> None:
-    sys.stderr.write(text + "\n")
+    """One line for the user on stderr, control characters escaped: it may name a file, a
+    command-line value or a result file's contents, which come from pull requests."""
+    sys.stderr.write(printable(text) + "\n")
 
 
 def _report(exc: BaseException) -> int:
@@ -312,7 +315,7 @@ def _solve_one(path: Path, target: Path | None, solver: str | None, overrides: l
                 from rich.console import Console
                 from rich.rule import Rule
 
-                Console().print(Rule(str(path), align="left"))
+                Console().print(Rule(printable(str(path)), align="left"))
             bar = _progress(not (quiet or json_))
             try:
                 result = api_solve(path, overrides=overrides, solver=solver, seed=seed,
@@ -370,7 +373,7 @@ def validate(specs: Annotated[list[Path], typer.Argument(help="Spec files to che
         horizon = (f"at most {limit} steps an episode" if limit is not None else
                    f"horizon {'infinite' if model.horizon is None else model.horizon}")
         print(
-            f"{path}: ok — {loaded.spec.problem.kind}, {model.size}, "
+            f"{printable(str(path))}: ok — {loaded.spec.problem.kind}, {model.size}, "
             f"γ = {model.discount:g}, {horizon}, "
             + (f"solver {loaded.spec.solver.algorithm}" if loaded.spec.solver is not None
                else "no solver (rlcli simulate runs its policy)")
@@ -389,8 +392,8 @@ def _validate_study(path: Path) -> None:
     from .compare.study import from_file
 
     plan = from_file(path)
-    print(f"{path}: ok — comparison of {len(plan.variants)} runs × {plan.seeds} seeds "
-          f"({len(plan.tasks)} solves)")
+    print(f"{printable(str(path))}: ok — comparison of {len(plan.variants)} runs × "
+          f"{plan.seeds} seeds ({len(plan.tasks)} solves)")
 
 
 @app.command()

@@ -424,6 +424,8 @@ class GridController:
         if q.ndim != 2 or q.shape[0] != k or q.shape[1] not in (grid.size, grid.size + 1):
             raise ValueError(f"Q-values of shape {q.shape} do not fit the grid: expected "
                              f"({k}, {grid.size}) or ({k}, {grid.size + 1})")
+        if not np.isfinite(q[:, :grid.size]).all():  # NaN would win the argmax
+            raise ValueError("its Q-values are not finite numbers at every grid point")
         self.grid = grid
         self.q_by_state = np.ascontiguousarray(q[:, :grid.size].T)  # (size, k): one gather
 
@@ -481,8 +483,10 @@ def grid_from_json(data: Mapping[str, Any], system: ContinuousModel | None = Non
         input_names = tuple(str(s) for s in inputs["names"])
         values = np.array(inputs["values"], float).reshape(-1, len(input_names))
         actions = tuple(str(a) for a in data.get("actions", range(len(values))))
-    except (KeyError, TypeError, ValueError) as exc:
-        raise ValueError(f"not a discretization grid: {type(exc).__name__}: {exc}") from None
+    except (KeyError, TypeError, ValueError, AttributeError):  # never echo the data
+        raise ValueError("not a discretization grid: its states' axes (low, high, points, "
+                         "periodic) or its inputs (names, values) are missing or malformed"
+                         ) from None
     if not names or min(points) < 2 or not (low < high).all() or len(actions) != len(values):
         raise ValueError("not a discretization grid: every axis needs ≥ 2 points, low < high, "
                          "and one action name per input vector")

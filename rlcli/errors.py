@@ -3,10 +3,24 @@
 from __future__ import annotations
 
 import difflib
+import re
 from dataclasses import dataclass
 from typing import Any
 
 Path = tuple[str | int, ...]
+
+# C0 and C1 control characters but tab and newline, and Unicode's bidirectional embeddings,
+# overrides and isolates: a terminal acts on them (an escape sequence clears the screen or fakes
+# a colour; an override shows text in another order than it is).
+CONTROL = re.compile("[\x00-\x08\x0b-\x1f\x7f-\x9f\u202a-\u202e\u2066-\u2069]")
+
+
+def printable(text: str) -> str:
+    """``text`` with every ``CONTROL`` character written as its escape (``\\x1b``, ``\\u202e``):
+    what rlcli prints of a file name, a command-line value or a result file shows as it is and
+    cannot act on the terminal."""
+    return CONTROL.sub(lambda m: (f"\\x{ord(m.group()):02x}" if ord(m.group()) < 0x100
+                                  else f"\\u{ord(m.group()):04x}"), text)
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ from typing import Any
 
 import yaml
 
-from .errors import Issue, Path, SpecError, dotted, format_issue
+from .errors import CONTROL, Issue, Path, SpecError, dotted, format_issue
 
 # An alias re-uses a node; expanding aliases can turn a small file into a huge document
 # ("billion laughs"). Beyond this many values constructed *through aliases* we refuse.
@@ -365,20 +365,16 @@ class _Builder:
         return out
 
 
-# C0 and C1 control characters but tab and newline: a spec's names, labels and descriptions are
-# printed to terminals, where an escape sequence would act (clear the screen, fake a colour).
-_CONTROL = re.compile(r"[\x00-\x08\x0b-\x1f\x7f-\x9f]")
-
-
 def _control_characters(data: Any, path: Path = ()) -> Iterator[Issue]:
     """An issue for each key or string value of ``data`` holding a control character, named by
-    its code point (the text itself is not echoed)."""
+    its code point (the text itself is not echoed): a spec's names, labels and descriptions are
+    printed to terminals."""
     items = data.items() if isinstance(data, dict) else enumerate(data) \
         if isinstance(data, list) else ()
     for key, value in items:
         here = (*path, _path_key(key))
         for text, is_key in ((key, True), (value, False)):
-            found = _CONTROL.search(text) if isinstance(text, str) else None
+            found = CONTROL.search(text) if isinstance(text, str) else None
             if found is not None:
                 yield Issue(here, f"holds the control character U+{ord(found.group()):04X}; "
                                   "a spec's text must be printable", key=is_key)

@@ -86,19 +86,34 @@ def layers_json(layers: Layers) -> list[dict[str, Any]]:
 
 
 def layers_from_json(data: Any) -> Layers:
-    """Weights read back from ``layers_json``; shapes checked to chain."""
+    """Weights read back from ``layers_json``: finite numbers whose shapes chain. A ValueError
+    says what is wrong without echoing the data (a result file may come from a pull request)."""
+    if not isinstance(data, list) or not data:
+        raise ValueError("a network has a list of at least one layer")
     layers: Layers = []
     for layer in data:
-        w = np.asarray(layer["weight"], float)
-        b = np.asarray(layer["bias"], float)
-        if w.ndim != 2 or b.shape != (w.shape[1],):
-            raise ValueError("a layer's weight is (inputs, outputs) and its bias (outputs,)")
+        if not isinstance(layer, dict):
+            raise ValueError("a layer is a mapping of 'weight' and 'bias'")
+        w, b = _numbers(layer.get("weight"), "a weight"), _numbers(layer.get("bias"), "a bias")
+        if w.ndim != 2 or b.shape != (w.shape[1],) or w.shape[1] == 0:
+            raise ValueError("a layer's weight is (inputs, outputs) and its bias (outputs,), "
+                             "with at least one output")
         if layers and layers[-1][0].shape[1] != w.shape[0]:
             raise ValueError("the layers' sizes do not chain")
         layers.append((w, b))
-    if not layers:
-        raise ValueError("a network has at least one layer")
     return layers
+
+
+def _numbers(value: Any, what: str, infinite: bool = False) -> np.ndarray:
+    """``value`` as an array of finite floats (or ±inf too, with ``infinite``); a ValueError
+    naming ``what`` otherwise."""
+    try:
+        array = np.asarray(value, float)
+    except (TypeError, ValueError):
+        array = np.array(np.nan)
+    if np.isnan(array).any() or not (infinite or np.isfinite(array).all()):
+        raise ValueError(f"{what} is not an array of {'' if infinite else 'finite '}numbers")
+    return array
 
 
 @dataclass(frozen=True, eq=False)
@@ -154,23 +169,42 @@ HEADS = ("logits", "q", "mean", "tanh")
 
 
 def network_from_json(data: Any) -> NetworkPolicy:
-    """A ``NetworkPolicy`` from a result's ``network`` mapping; ValueError says what is wrong."""
+    """A ``NetworkPolicy`` from a result's ``network`` mapping, checked in itself (its fit to a
+    system is the caller's); a ValueError says what is wrong, never echoing the data."""
     if not isinstance(data, dict):
         raise ValueError("'network' is a mapping")
     head = data.get("head")
     if head not in HEADS:
-        raise ValueError(f"network.head is one of {', '.join(HEADS)}, not {head!r}")
+        raise ValueError(f"network.head is not one of {', '.join(HEADS)}")
     activation = data.get("activation")
     if activation not in ACTIVATIONS:
-        raise ValueError(f"network.activation is tanh or relu, not {activation!r}")
-    layers = layers_from_json(data.get("layers") or [])
-    periodic = tuple(bool(p) for p in data.get("periodic", []))
-    one_hot = int(data.get("one_hot", 0))
+        raise ValueError("network.activation is not tanh or relu")
+    layers = layers_from_json(data.get("layers"))
+    periodic = data.get("periodic", [])
+    one_hot = data.get("one_hot", 0)
+    if not (isinstance(periodic, list) and all(isinstance(p, bool) for p in periodic)):
+        raise ValueError("network.periodic is not a list of true and false")
+    if isinstance(one_hot, bool) or not isinstance(one_hot, int) or one_hot < 0:
+        raise ValueError("network.one_hot is not a count of states")
     if layers[0][0].shape[0] != (one_hot or feature_count(periodic)):
         raise ValueError("the network's first layer does not take this state's features")
-    actions = None if data.get("actions") is None else np.asarray(data["actions"], float)
-    if head in ("logits", "q") and (actions is None or len(actions) != layers[-1][0].shape[1]):
-        raise ValueError("a discrete network has one output per action")
-    return NetworkPolicy(head, layers, activation, periodic,
-                         np.asarray(data["input_low"], float),
-                         np.asarray(data["input_high"], float), actions, one_hot)
+    low = _numbers(_open_ended(data.get("input_low"), -np.inf), "network.input_low", True)
+    high = _numbers(_open_ended(data.get("input_high"), np.inf), "network.input_high", True)
+    if low.ndim != 1 or low.shape != high.shape or not (low <= high).all():
+        raise ValueError("network.input_low and input_high are not the bounds of one input box")
+    actions = None
+    if head in ("logits", "q"):
+        actions = _numbers(data.get("actions"), "network.actions")
+        if actions.shape != (layers[-1][0].shape[1], len(low)):
+            raise ValueError("a discrete network has one output per action, and each action "
+                             "is one value per input")
+    elif layers[-1][0].shape[1] != len(low):
+        raise ValueError("a continuous network has one output per input")
+    elif head == "tanh" and not (np.isfinite(low).all() and np.isfinite(high).all()):
+        raise ValueError("a tanh network squashes into a bounded input box")
+    return NetworkPolicy(head, layers, activation, tuple(periodic), low, high, actions, one_hot)
+
+
+def _open_ended(bound: Any, end: float) -> Any:
+    """A result's input bound with its nulls (an open end: JSON has no infinity) as ``end``."""
+    return [end if v is None else v for v in bound] if isinstance(bound, list) else bound

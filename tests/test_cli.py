@@ -507,3 +507,18 @@ def test_a_control_character_in_a_state_name_is_refused(runner: CliRunner,
     assert result.exit_code == 2 and "\x1b" not in result.output
     assert "spec.yaml:3:12: problem.states[0]: holds the control character U+001B" in \
         result.stderr, result.stderr
+
+
+def test_what_rlcli_echoes_of_file_names_and_arguments_cannot_act_on_a_terminal(
+        tmp_path: Path) -> None:
+    """File names and command-line values come from pull requests too (issue 19 §1, terminal
+    escapes): rlcli writes their control characters and bidirectional overrides as escapes."""
+    named = tmp_path / "\x1b[31mFAKE OK\u202e.yaml"
+    shutil.copy(EXAMPLES / "forest.yaml", named)
+    checked = CliRunner().invoke(app, ["validate", str(named)])
+    assert checked.exit_code == 0 and "\\x1b[31mFAKE OK\\u202e.yaml: ok" in checked.stdout
+    for args in (["solve", str(named), "--set", "solver.tol\x1b[2J=1"],
+                 ["simulate", str(named), "--policy", str(tmp_path / "\x1b[2J.json")]):
+        done = CliRunner().invoke(app, args)
+        assert done.exit_code == 2 and "\\x1b[2J" in done.stderr, done.output
+        assert "\x1b" not in done.output and "\u202e" not in done.output

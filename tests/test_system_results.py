@@ -164,3 +164,102 @@ def test_compare_puts_the_two_references_side_by_side(tmp_path: Path) -> None:
     assert len({r["problem"] for r in data["runs"]}) == 1  # one problem: the same pendulum
     for run in data["results"]:
         assert {"evaluation_return", "success_fraction"} <= set(run["measures"])
+
+
+def network_result(head: str, outputs: int, periodic: list[bool], states: list[str],
+                   inputs: list[str], actions: list[list[float]] | None = None) -> dict[str, Any]:
+    """A result holding a (random) trained network, as the deep learners write it."""
+    import numpy as np
+
+    from rlcli.networks import NetworkPolicy, feature_count, init_mlp
+
+    layers = init_mlp(np.random.default_rng(0), [feature_count(periodic), 8, outputs], 1.0)
+    policy = NetworkPolicy(head, layers, "tanh", tuple(periodic), np.full(len(inputs), -2.0),
+                           np.full(len(inputs), 2.0),
+                           None if actions is None else np.asarray(actions, float))
+    return {"states": states, "inputs": inputs, "network": policy.to_json()}
+
+
+PENDULUM = ("pendulum", lambda: network_result("mean", 1, [True, False], ["theta", "theta_dot"],
+                                               ["torque"]))
+CARTPOLE = ("cartpole", lambda: network_result("logits", 2, [False] * 4,
+                                               ["x", "x_dot", "theta", "theta_dot"], ["force"],
+                                               [[-10.0], [10.0]]))
+
+
+def _last_layer(data: dict[str, Any], outputs: int) -> None:
+    last = data["network"]["layers"][-1]
+    last["weight"] = [row[:1] * outputs for row in last["weight"]]
+    last["bias"] = last["bias"][:1] * outputs
+
+
+@pytest.mark.parametrize("system, damage, message", [
+    (PENDULUM, lambda d: d["network"]["layers"][0]["weight"][0].__setitem__(0, float("nan")),
+     "a weight is not an array of finite numbers"),
+    (PENDULUM, lambda d: _last_layer(d, 3), "one output per input"),
+    (PENDULUM, lambda d: _last_layer(d, 0), "with at least one output"),
+    (PENDULUM, lambda d: d["network"].update(input_low=[1, 2, 3]), "bounds of one input box"),
+    (PENDULUM, lambda d: d.update(states=5), "its states are not this system's"),
+    (PENDULUM, lambda d: d["network"].update(head="\x1b[31mFAKE"), "network.head is not one of"),
+    (PENDULUM, lambda d: d["network"].update(input_high=["\x1b[2Jsecret"]),
+     "network.input_high is not an array of numbers"),
+    (CARTPOLE, lambda d: d["network"].update(head="mean"), "one output per input"),
+    (CARTPOLE, lambda d: (d["network"].update(head="tanh"), _last_layer(d, 1)),
+     "this system's actions are discrete"),
+    (CARTPOLE, lambda d: d["network"].update(actions=[[-10.0, 1.0], [10.0, 1.0]]),
+     "each action is one value per input"),
+    (CARTPOLE, lambda d: d["network"].update(input_low=[1, 2, 3]), "bounds of one input box"),
+], ids=["nan-weight", "3-outputs-on-1-input", "0-outputs", "3-entry-input_low", "states-5",
+        "escape-in-head", "escape-in-bound", "mean-on-discrete", "tanh-on-discrete",
+        "2-value-actions-on-1-input", "cartpole-3-entry-input_low"])
+def test_a_broken_or_misfit_network_result_is_refused_without_echoing_it(
+        system: Any, damage: Any, message: str, tmp_path: Path) -> None:
+    """Each of these was exit 0 or the last-resort error line (issue 19 §1); now a located
+    exit 2 at --policy that names what does not fit and never echoes the file's values."""
+    kind, make = system
+    data = make()
+    damage(data)
+    result = tmp_path / "result.json"
+    result.write_text(json.dumps(data))
+    done = runner.invoke(app, ["simulate", str(write(tmp_path, {"problem": {"kind": kind}})),
+                               "--policy", str(result), "--episodes", "2"])
+    assert done.exit_code == 2, done.output
+    assert f"--policy {result}: cannot run this result's policy here" in done.stderr
+    assert message in done.stderr
+    assert "\x1b" not in done.stderr and "secret" not in done.stderr and "error:" not in done.stderr
+
+
+@pytest.mark.parametrize("system", [PENDULUM, CARTPOLE], ids=["pendulum", "cartpole"])
+def test_an_intact_network_result_runs(system: Any, tmp_path: Path) -> None:
+    """The control of the test above: the undamaged results run."""
+    kind, make = system
+    result = tmp_path / "result.json"
+    result.write_text(json.dumps(make()))
+    done = runner.invoke(app, ["simulate", str(write(tmp_path, {"problem": {"kind": kind}})),
+                               "--policy", str(result), "--episodes", "2", "--json"])
+    assert done.exit_code == 0, done.output
+
+
+def test_a_discretized_result_whose_q_values_are_not_numbers_is_refused(tmp_path: Path) -> None:
+    """All-null Q-values (issue 19 §1: accepted before, and NaN wins numpy's argmax)."""
+    data = json.loads(rlcli.solve(discretized(11)).to_json())
+    data["q_values"] = [[None] * len(row) for row in data["q_values"]]
+    result = tmp_path / "result.json"
+    result.write_text(json.dumps(data))
+    done = runner.invoke(app, ["simulate", str(write(tmp_path, spec())), "--policy",
+                               str(result)])
+    assert done.exit_code == 2 and "not finite numbers at every grid point" in done.stderr
+
+
+def test_a_linearization_that_is_not_a_mapping_is_refused_or_ignored(tmp_path: Path) -> None:
+    """`"linearization": "abc"` was an AttributeError on the last-resort line (issue 19 §1)."""
+    data = json.loads(rlcli.solve(spec()).to_json())
+    for broken, code in (("abc", 0), ({"at": "abc"}, 2)):
+        data["linearization"] = broken
+        data.pop("operating_point", None)
+        result = tmp_path / "result.json"
+        result.write_text(json.dumps(data))
+        done = runner.invoke(app, ["simulate", str(write(tmp_path, spec())), "--policy",
+                                   str(result), "--episodes", "2", "--json"])
+        assert done.exit_code == code, done.output
+        assert "error:" not in done.stderr

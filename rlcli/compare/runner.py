@@ -18,7 +18,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..errors import Issue, RlcliError, SpecError
+from ..errors import Issue, RlcliError, SpecError, printable
 from ..files import read_at_most
 from ..result import atomic_write
 from .study import Task
@@ -229,7 +229,7 @@ class Cache:
         except (OSError, RlcliError):  # a full disk, a file size limit, a directory in the way
             self.unwritten += 1
             if self.unwritten == 1:
-                print(f"warning: --cache {self.directory}: a result could not be kept there; "
+                print(f"warning: --cache {printable(str(self.directory))}: a result could not be kept there; "
                       "the comparison goes on without caching it", file=sys.stderr)
 
 

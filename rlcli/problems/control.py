@@ -104,9 +104,10 @@ def _from_result(data: dict[str, Any], system: System) -> Controller:
     if "discretization" in data and "q_values" in data:
         return _grid_policy(data, system)
     for key, names in (("states", system.states), ("inputs", system.inputs)):
-        if key in data and list(data[key]) != list(names):
-            raise _refuse(f"its {key} ({', '.join(map(str, data[key]))}) are not this "
-                          f"system's ({', '.join(names)})")
+        if key in data and data[key] != list(names):
+            theirs = (f" ({', '.join(map(str, data[key]))})" if isinstance(data[key], list)
+                      else "")
+            raise _refuse(f"its {key}{theirs} are not this system's ({', '.join(names)})")
     if "network" in data:
         return _network_policy(data["network"], system)
     gain = data.get("gain")
@@ -114,7 +115,9 @@ def _from_result(data: dict[str, Any], system: System) -> Controller:
         raise _refuse("it has no gain (a local_lqr or lqr result), no discretized policy and "
                       "no network")
     K = _gain(gain, system, ("policy", "path"))
-    point = (data.get("linearization") or {}).get("at") or data.get("operating_point")
+    linearization = data.get("linearization")
+    point = ((linearization.get("at") if isinstance(linearization, dict) else None)
+             or data.get("operating_point"))
     if point is None:
         x_eq, u_eq = _equilibrium(system)
         return linear_controller(system, K, x_eq, u_eq)
@@ -140,7 +143,8 @@ def _grid_policy(data: dict[str, Any], system: System) -> Controller:
                         for row in data["q_values"]], float)
         return GridController(grid, q.T)
     except (KeyError, TypeError, ValueError, AttributeError) as exc:
-        raise _refuse(f"its discretization does not fit this system ({exc})") from None
+        why = str(exc) if isinstance(exc, ValueError) else "its Q-values are not a table"
+        raise _refuse(f"its discretization does not fit this system ({why})") from None
 
 
 def _network_policy(data: Any, system: System) -> Controller:
@@ -149,10 +153,16 @@ def _network_policy(data: Any, system: System) -> Controller:
 
     try:
         policy = network_from_json(data)
-    except (KeyError, TypeError, ValueError) as exc:
+    except ValueError as exc:  # its messages never echo the file
         raise _refuse(f"its network is not readable ({exc})") from None
     if policy.one_hot:
         raise _refuse("its network was trained on a finite MDP's states")
+    m = _inputs(system)
+    if len(policy.low) != m:
+        raise _refuse(f"its network acts on {len(policy.low)} inputs, this system has {m}")
+    if policy.head in ("mean", "tanh") and system.actions is not None:
+        raise _refuse("its network outputs continuous inputs, and this system's actions are "
+                      "discrete")
     periodic = (tuple(system.periodic) if isinstance(system, ContinuousModel)
                 else (False,) * len(system.states))
     if len(policy.periodic) != len(periodic):
