@@ -612,7 +612,8 @@ def simulate(
         spec: a path to a YAML spec, the same content as a mapping, or a ``Loaded`` spec.
         policy: a result JSON written by ``rlcli solve``; default the spec's ``policy:``, else
             the uniform policy. episodes, max_steps: how many episodes, and the time limit of
-            each (a truncation; default 1000 steps, a continuous system's own time limit). seed: replace the spec's seed. overrides: as for ``--set``.
+            each (a truncation; default 1000 steps, a continuous system's own time limit). seed:
+            replace the spec's seed. overrides: as for ``--set``.
         record_episode: also record one episode step by step (for ``--render``).
 
     Returns:
@@ -632,9 +633,12 @@ def simulate(
     if prepared.controller is not None:
         from .simulate import simulate_system
 
-        return simulate_system(loaded.spec, prepared.model, prepared.controller,
-                               prepared.policy_source or "", episodes=episodes,
-                               max_steps=max_steps)
+        try:
+            return simulate_system(loaded.spec, prepared.model, prepared.controller,
+                                   prepared.policy_source or "", episodes=episodes,
+                                   max_steps=max_steps)
+        except SpecError as exc:  # a Gymnasium environment that fails in its step()
+            raise loaded.source.error(exc.issues) from None
     max_steps = MAX_STEPS if max_steps is None else max_steps
     assert prepared.policy is not None
     if isinstance(prepared.model, LQModel):

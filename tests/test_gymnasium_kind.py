@@ -365,6 +365,79 @@ def test_bad_kwargs_are_located_at_kwargs(tmp_path: Path) -> None:
     assert "problem.kwargs.render_mode: rlcli runs environments headless" in message
 
 
+def test_kwargs_have_the_type_of_the_constructors_defaults(tmp_path: Path) -> None:
+    """Issue 19 §1: `is_slippery: "no"` (a truthy string) made a slippery lake, and `g: ten`
+    reached Pendulum's step() as the last-resort error line."""
+    message = error_of(tmp_path, "problem:\n  kind: gymnasium\n  id: FrozenLake-v1\n"
+                                 "  kwargs: {is_slippery: 'no'}\n")
+    assert ":4:25: problem.kwargs.is_slippery: FrozenLake-v1's 'is_slippery' is true or " \
+           "false" in message
+    message = error_of(tmp_path, "problem:\n  kind: gymnasium\n  id: Pendulum-v1\n"
+                                 "  kwargs: {g: ten}\n")
+    assert ":4:15: problem.kwargs.g: Pendulum-v1's 'g' is a number" in message
+    for fine in ("{g: 9}", "{g: 9.81}"):  # an int where the default is a float is a number
+        path = tmp_path / "fine.yaml"
+        path.write_text(f"problem: {{kind: gymnasium, id: Pendulum-v1, kwargs: {fine}}}\n")
+        build_model(load(path))
+
+
+def test_a_map_without_a_start_tile_is_refused(tmp_path: Path) -> None:
+    """FrozenLake's p(x0) is then 0/0 = NaN (and simulate wrote NaN into its JSON)."""
+    message = error_of(tmp_path, "problem:\n  kind: gymnasium\n  id: FrozenLake-v1\n"
+                                 "  kwargs: {desc: [FFF, FHF, FFG]}\n")
+    assert "problem.kwargs: FrozenLake-v1's initial_state_distrib is not a distribution" \
+           in message and "no start tile" in message
+
+
+def test_a_huge_map_is_refused_with_its_estimate_before_gymnasium_builds_it(
+        tmp_path: Path) -> None:
+    """A 1000×1000 desc took 140 s and 4.9 GB (issue 19 §1); refused at once with the
+    estimate (`kind: gridworld` builds the same map in about 5 s)."""
+    rows = ["S" + "F" * 999] + ["F" * 1000] * 998 + ["F" * 999 + "G"]
+    path = tmp_path / "spec.yaml"
+    path.write_text(json.dumps({"problem": {"kind": "gymnasium", "id": "FrozenLake-v1",
+                                            "kwargs": {"desc": rows}}}))
+    with pytest.raises(SpecError) as caught:
+        build_model(load(path))
+    assert "problem.kwargs.desc: a map of 1,000,000 tiles would take about 55 s" \
+           in str(caught.value) and "at most 250,000 tiles" in str(caught.value)
+
+
+def test_gymnasiums_warnings_do_not_reach_stderr(tmp_path: Path,
+                                                 capfd: pytest.CaptureFixture[str]) -> None:
+    """CartPole-v0's deprecation warning (with terminal colour codes) and a 0/0 inside
+    FrozenLake's constructor: rlcli reports what it relies on itself."""
+    import warnings
+
+    path = tmp_path / "spec.yaml"
+    path.write_text("problem: {kind: gymnasium, id: CartPole-v0}\npolicy: {kind: zero}\n")
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        rlcli.api.simulate(path, episodes=2)
+        error_of(tmp_path, "problem: {kind: gymnasium, id: FrozenLake-v1, "
+                           "kwargs: {desc: [FF, FG]}}\n")
+    assert capfd.readouterr().err == ""
+
+
+def test_an_environment_failing_in_step_is_a_located_error(tmp_path: Path,
+                                                          monkeypatch: pytest.MonkeyPatch
+                                                          ) -> None:
+    """An argument the constructor takes but step() cannot use: exit 2 at the kwargs."""
+    from gymnasium.envs.classic_control.pendulum import PendulumEnv
+
+    def broken(self: Any, u: Any) -> Any:
+        raise TypeError("unsupported operand")
+
+    monkeypatch.setattr(PendulumEnv, "step", broken)
+    path = tmp_path / "spec.yaml"
+    path.write_text("problem:\n  kind: gymnasium\n  id: Pendulum-v1\n  kwargs: {g: 9.0}\n"
+                    "policy: {kind: zero}\n")
+    with pytest.raises(SpecError) as caught:
+        rlcli.api.simulate(path, episodes=2)
+    assert ":4:11: problem.kwargs: Gymnasium's Pendulum-v1 failed in its step() with " \
+           "TypeError" in str(caught.value)
+
+
 def test_misplaced_keys(tmp_path: Path) -> None:
     message = error_of(tmp_path, "problem: {kind: gymnasium, id: FrozenLake-v1, max_steps: 100}\n")
     assert "problem.max_steps: FrozenLake-v1 has a tabular model" in message

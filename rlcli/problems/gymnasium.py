@@ -32,7 +32,9 @@ import difflib
 import inspect
 import json
 import re
-from collections.abc import Mapping
+import warnings
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from typing import Any, ClassVar, Literal
 
 import numpy as np
@@ -124,8 +126,12 @@ def make(spec: GymnasiumProblem, gym: Any) -> Any:
         if key in RESERVED:
             issues.add(("kwargs", key), RESERVED[key], key=True)
     issues.raise_if_any()
+    _check_kwargs(spec, gym, issues)
+    _check_map_size(spec, issues)
+    issues.raise_if_any()
     try:
-        return gym.make(spec.id, **spec.kwargs)
+        with quiet():
+            return gym.make(spec.id, **spec.kwargs)
     except TypeError as exc:
         raise SpecError(_bad_kwargs(spec, gym, exc)) from None
     except (gym.error.DependencyNotInstalled, ImportError) as exc:
@@ -137,6 +143,58 @@ def make(spec: GymnasiumProblem, gym: Any) -> Any:
                                       f"failed: {type(exc).__name__}: {exc}")]) from None
 
 
+@contextmanager
+def quiet() -> Iterator[None]:
+    """Gymnasium's warnings silenced: they go to stderr with terminal colour codes, and rlcli
+    checks what it relies on itself (the spaces, p(x0), the time limit, the arguments' types)."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        yield
+
+
+# The types an argument must have where its default says: a string where FrozenLake's
+# is_slippery wants a bool is truthy ("no" would slip), and a string where Pendulum's g wants a
+# number fails only inside step().
+_TYPES: tuple[tuple[type, tuple[type, ...], str], ...] = (
+    (bool, (bool,), "true or false"),
+    (str, (str,), "a string"),
+    (int, (int, float), "a number"),
+    (float, (int, float), "a number"),
+)
+
+
+def _check_kwargs(spec: GymnasiumProblem, gym: Any, issues: IssueList) -> None:
+    """Each argument whose constructor default is a bool, string or number has that type."""
+    defaults = _parameters(gym, spec.id)
+    for key, value in spec.kwargs.items():
+        default = defaults.get(key)
+        for kind, allowed, words in _TYPES:
+            if isinstance(default, kind):
+                if not isinstance(value, allowed) or (isinstance(value, bool)
+                                                      and kind is not bool):
+                    issues.add(("kwargs", key), f"{spec.id}'s '{key}' is {words} (its default "
+                                                f"is {default!r})")
+                break
+
+
+# FrozenLake builds its model of a map (desc) as Python lists of transitions, and rlcli reads
+# them back one by one: measured on a 300×300 map, about 55 µs and 5.6 KB of memory a tile.
+MAX_MAP_TILES = 250_000
+
+
+def _check_map_size(spec: GymnasiumProblem, issues: IssueList) -> None:
+    desc = spec.kwargs.get("desc")
+    if not isinstance(desc, list):
+        return
+    tiles = sum(len(row) for row in desc if isinstance(row, str | list))
+    if tiles > MAX_MAP_TILES:
+        issues.add(("kwargs", "desc"),
+                   f"a map of {tiles:,} tiles would take about {tiles * 55e-6:.0f} s and "
+                   f"{tiles * 5.6e3 / 2**30:.1f} GiB through Gymnasium's Python model; at most "
+                   f"{MAX_MAP_TILES:,} tiles here (`kind: gridworld` takes the same map and "
+                   "builds it in numpy)")
+
+
 def _call_args(kwargs: Mapping[str, Any]) -> str:
     return "".join(f", {k}={v!r}" for k, v in kwargs.items())
 
@@ -145,7 +203,7 @@ def _bad_kwargs(spec: GymnasiumProblem, gym: Any, exc: TypeError) -> list[Issue]
     """A TypeError of the constructor: at the unknown keyword if it names one, with the
     constructor's parameters; else at ``kwargs``."""
     unknown = re.search(r"unexpected keyword argument '([^']+)'", str(exc))
-    params = _parameters(gym, spec.id)
+    params = list(_parameters(gym, spec.id))
     if unknown is not None and unknown.group(1) in spec.kwargs:
         name = unknown.group(1)
         listed = f" (its arguments: {', '.join(params)})" if params else ""
@@ -156,17 +214,19 @@ def _bad_kwargs(spec: GymnasiumProblem, gym: Any, exc: TypeError) -> list[Issue]
                                          f"failed: {exc}")]
 
 
-def _parameters(gym: Any, env_id: str) -> list[str]:
-    """The keyword parameters of ``env_id``'s constructor, where it can be read."""
+def _parameters(gym: Any, env_id: str) -> dict[str, Any]:
+    """The keyword parameters of ``env_id``'s constructor with their defaults (None where it
+    has none), where they can be read."""
     try:
         entry = gym.spec(env_id).entry_point
         creator = gym.envs.registration.load_env_creator(entry) if isinstance(entry, str) else entry
         signature = inspect.signature(creator)
     except Exception:  # an entry point that cannot be loaded: no list to offer
-        return []
-    return [p.name for p in signature.parameters.values()
+        return {}
+    return {p.name: None if p.default is p.empty else p.default
+            for p in signature.parameters.values()
             if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD) and p.name != "self"
-            and p.name not in RESERVED]
+            and p.name not in RESERVED}
 
 
 def _entry_point(gym: Any, env_id: str) -> str:
@@ -336,13 +396,16 @@ def _initial(spec: GymnasiumProblem, env: Any, n: int, seed: int) -> np.ndarray:
     isd = getattr(env.unwrapped, "initial_state_distrib", None)
     if isd is not None:
         initial = np.asarray(isd, float).ravel()
-        if (initial.shape != (n,) or (initial < 0).any()
-                or abs(initial.sum() - 1.0) > SUM_TOLERANCE):
-            raise SpecError([Issue(("problem", "id"), f"{spec.id}'s initial_state_distrib is "
-                                                      "not a distribution over its states")])
+        if (initial.shape != (n,) or not (initial >= 0).all()  # also NaN
+                or not abs(initial.sum() - 1.0) <= SUM_TOLERANCE):
+            where = ("problem", "kwargs") if spec.kwargs else ("problem", "id")
+            raise SpecError([Issue(where, f"{spec.id}'s initial_state_distrib is not a "
+                                          "distribution over its states (FrozenLake: its map "
+                                          "has no start tile S)")])
         return initial
     seeds = np.random.default_rng(seed).integers(0, 2**31, RESET_SAMPLES)
-    starts = [int(env.reset(seed=int(s))[0]) for s in seeds]
+    with quiet():
+        starts = [int(env.reset(seed=int(s))[0]) for s in seeds]
     return np.bincount(starts, minlength=n)[:n] / RESET_SAMPLES
 
 
@@ -462,9 +525,12 @@ class GymnasiumSimulator(Model):
         """A ``SyncVectorEnv`` of ``count`` environments (-1: without Gymnasium's
         ``TimeLimit``), with the autoreset mode named."""
         gym = self._gym
-        return gym.vector.SyncVectorEnv(
-            [lambda: gym.make(self.id, max_episode_steps=max_episode_steps, **self.kwargs)]
-            * count, autoreset_mode=getattr(gym.vector.AutoresetMode, autoreset))
+        where = ("problem", "kwargs") if self.kwargs else ("problem", "id")
+        with quiet():
+            return _Guarded(gym.vector.SyncVectorEnv(
+                [lambda: gym.make(self.id, max_episode_steps=max_episode_steps, **self.kwargs)]
+                * count, autoreset_mode=getattr(gym.vector.AutoresetMode, autoreset)),
+                self.id, where)
 
     def observations(self, batch: Any, count: int) -> np.ndarray:
         """A vector environment's batch of observations as (count, n) floats."""
@@ -515,6 +581,32 @@ class GymnasiumSimulator(Model):
         if self._env is not None:
             self._env.close()
             self._env = None
+
+
+class _Guarded:
+    """A vector environment whose ``reset`` and ``step`` run ``quiet`` and whose failures (an
+    argument the constructor took but ``step`` cannot use) are errors located at the spec."""
+
+    def __init__(self, env: Any, env_id: str, where: tuple[str, ...]):
+        self._env, self._id, self._where = env, env_id, where
+
+    def __getattr__(self, name: str) -> Any:
+        return getattr(self._env, name)
+
+    def reset(self, **kwargs: Any) -> Any:
+        return self._call("reset", kwargs)
+
+    def step(self, actions: Any) -> Any:
+        return self._call("step", {"actions": actions})
+
+    def _call(self, method: str, kwargs: dict[str, Any]) -> Any:
+        try:
+            with quiet():
+                return getattr(self._env, method)(**kwargs)
+        except Exception as exc:  # the environment's own code, run on the spec's arguments
+            raise SpecError([Issue(self._where, f"Gymnasium's {self._id} failed in its "
+                                                f"{method}() with {type(exc).__name__}")]
+                            ) from None
 
 
 def _width(space: Any, gym: Any) -> int | None:
