@@ -1,10 +1,13 @@
 """Reading a file that comes from whoever wrote the spec (a pull request): array files, result
-policies, compare cache entries. Such a file may be a device or a pipe that never ends, or far
-larger than anything rlcli wrote, so it is read no further than a bound."""
+policies, compare cache entries, comparison baselines. Such a file may be a device or a pipe
+that never ends, far larger than anything rlcli wrote, or JSON nested deeper than the parser's
+stack, so it is read no further than a bound and its bytes are never echoed."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
+from typing import Any
 
 
 def read_at_most(path: Path, limit: int) -> bytes | None:
@@ -13,3 +16,33 @@ def read_at_most(path: Path, limit: int) -> bytes | None:
     with path.open("rb") as f:
         raw = f.read(limit + 1)
     return raw if len(raw) <= limit else None
+
+
+class Unreadable(Exception):
+    """Why a file was not read, in words that follow its name ("is a directory"); ``missing``
+    when there is no such file."""
+
+    def __init__(self, reason: str, missing: bool = False):
+        super().__init__(reason)
+        self.reason, self.missing = reason, missing
+
+
+def read_json(path: Path, limit: int) -> Any:
+    """The JSON value in ``path``: a regular file of at most ``limit`` bytes of UTF-8 JSON.
+    ``Unreadable`` says why not, without the file's bytes."""
+    if not path.exists():
+        raise Unreadable("does not exist", missing=True)
+    if path.is_dir():
+        raise Unreadable("is a directory")
+    if not path.is_file():  # a device (/dev/zero) or a pipe: never read
+        raise Unreadable("is not a regular file")
+    try:
+        raw = read_at_most(path, limit)
+    except OSError as exc:
+        raise Unreadable(f"cannot be read ({exc.strerror or type(exc).__name__})") from None
+    if raw is None:
+        raise Unreadable(f"is larger than {limit:,} bytes")
+    try:
+        return json.loads(raw.decode("utf-8"))
+    except (ValueError, RecursionError):  # also UnicodeDecodeError; RecursionError: too deep
+        raise Unreadable("is not JSON, or is nested too deeply") from None

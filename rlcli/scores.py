@@ -37,7 +37,7 @@ def measures_of(result: Mapping[str, Any]) -> dict[str, float]:
             value = evaluation.get(key)
             if isinstance(value, int | float) and np.isfinite(value):
                 found[name] = float(value)
-    curve = result.get("learning_curve")
+    curve = _curve(result)
     if curve:
         tail = curve[-max(1, round(FINAL_SHARE * len(curve))):]
         returns = [row["return"] for row in tail if row.get("return") is not None]
@@ -46,16 +46,31 @@ def measures_of(result: Mapping[str, Any]) -> dict[str, float]:
     return found
 
 
+def _curve(result: Mapping[str, Any]) -> list[Mapping[str, Any]] | None:
+    """The result's learning curve if it is one — rows whose numbers are numbers or null —
+    else None: a result read from a cache or a file may have been edited."""
+    curve = result.get("learning_curve")
+    if not (isinstance(curve, list) and all(isinstance(row, Mapping) for row in curve)):
+        return None
+    for row in curve:
+        for key in ("return", "objective", "steps", "episode"):
+            value = row.get(key)
+            if value is not None and (isinstance(value, bool)
+                                      or not isinstance(value, int | float)):
+                return None
+    return curve
+
+
 def learning_curve(result: Mapping[str, Any]) -> tuple[str, np.ndarray, np.ndarray] | None:
     """(what y is, environment steps, y) of a learner's curve: the exact J(θ) where the
     learner reports it (policy gradients), else the sampled return; None for the exact
     solvers. A tabular row's ``steps`` is that episode's length, so the steps so far are their
     running sum; a policy-gradient row's ``steps`` is the count so far already."""
-    curve = result.get("learning_curve")
+    curve = _curve(result)
     if not curve:
         return None
     exact = all(row.get("objective") is not None for row in curve)
-    y = np.array([row["objective" if exact else "return"] for row in curve], float)
+    y = np.array([row.get("objective" if exact else "return") for row in curve], float)
     steps = np.array([row.get("steps", np.nan) for row in curve], float)
     if "episode" in curve[0]:  # tabular: per-episode lengths
         steps = np.cumsum(steps)

@@ -157,6 +157,28 @@ def test_a_cache_entry_is_trusted_only_as_far_as_it_checks_out(tmp_path: Path, c
     assert session.compare(plan, jobs=1, cache=cache).cache == (0, 2)
 
 
+def test_a_cache_entry_with_a_malformed_curve_is_reported_without_it(tmp_path: Path) -> None:
+    """An entry whose digest matches but whose learning_curve is a string or has rows of
+    other things (a cache anyone with write access can edit) was the last-resort error line;
+    the curve is left out and the rest reported."""
+    import hashlib
+
+    plan = study.from_arguments([Q_SPEC], ["q_learning"], [], FAST, 2)
+    cache = tmp_path / "cache"
+    session.compare(plan, jobs=1, cache=cache)
+    for task, curve in zip(plan.tasks, ("abc", [{"episode": "x", "return": [1]}, 5]),
+                           strict=True):
+        path = cache / f"{task.key}.json"
+        entry = json.loads(path.read_text())
+        text = json.dumps({**json.loads(entry["result"]), "learning_curve": curve})
+        path.write_text(json.dumps({**entry, "result": text,
+                                    "sha256": hashlib.sha256(text.encode()).hexdigest()}))
+    again = session.compare(plan, jobs=1, cache=cache)
+    assert again.cache == (2, 0)
+    assert "optimality_ratio" in {a["measure"] for a in again.to_dict()["aggregates"]}
+    assert "final_return" not in {a["measure"] for a in again.to_dict()["aggregates"]}
+
+
 def test_a_cache_that_cannot_be_written_is_a_warning(tmp_path: Path) -> None:
     """A directory where an entry goes (or a full disk): the comparison finishes and writes its
     output; one warning says the results were not kept."""
@@ -564,6 +586,24 @@ def test_a_baseline_is_checked_before_anything_runs(small: report.Comparison,
     path = write(tmp_path / "other.json", json.dumps(other))
     done = runner.invoke(app, ["compare", str(Q_SPEC), "--baseline", str(path)])
     assert done.exit_code == 2 and "none of its runs is in this comparison" in done.output
+
+
+@pytest.mark.parametrize("make, message", [
+    (lambda p: p.write_text("[" * 100_000 + "]" * 100_000), "is not JSON, or is nested too "
+                                                              "deeply"),
+    (lambda p: p.symlink_to("/dev/zero"), "is not a regular file"),
+    (lambda p: p.write_bytes(b"PATH=/bin\x00GITHUB_TOKEN=ghp_secret"), "is not JSON"),
+    (lambda p: p.mkdir(), "is a directory"),
+], ids=["deep", "dev-zero", "environ", "directory"])
+def test_a_baseline_is_read_bounded_and_never_echoed(make: Any, message: str,
+                                                     tmp_path: Path) -> None:
+    """Issue 19 §1: a 100,000-deep --baseline was a RecursionError on the last-resort line,
+    /dev/zero was read until memory ran out, and JSON's errors quoted the file."""
+    path = tmp_path / "baseline.json"
+    make(path)
+    done = runner.invoke(app, ["compare", str(Q_SPEC), "--baseline", str(path)])
+    assert done.exit_code == 2 and f"--baseline {path}: {message}" in done.stderr, done.output
+    assert "secret" not in done.output and "error:" not in done.output
 
 
 def test_a_worker_that_dies_fails_its_task_and_is_replaced(monkeypatch: pytest.MonkeyPatch

@@ -446,7 +446,7 @@ def test_policy_file_that_would_not_end(runner: CliRunner, tmp_path: Path, conte
 
 def test_policy_file_that_is_a_directory(runner: CliRunner, tmp_path: Path) -> None:
     err = refused(runner, tmp_path, FROZEN_LAKE, "--policy", tmp_path)
-    assert "is a directory, not a result JSON" in err, err
+    assert "is not a result JSON written by rlcli solve: it is a directory" in err, err
 
 
 def test_policy_file_for_other_states(runner: CliRunner, tmp_path: Path) -> None:

@@ -22,6 +22,7 @@ import numpy as np
 
 from .. import __version__
 from ..errors import Issue, SpecError
+from ..files import Unreadable, read_json
 from ..result import json_lines
 from ..scores import Verdict, learning_curve, measures_of, smooth
 from ..spec import MEASURES, Threshold
@@ -406,16 +407,19 @@ def _verdict(v: Variant, m: str, t: Threshold, agg: Aggregate | None) -> Verdict
     return Verdict(m, t, value, interval, v.id)
 
 
+# A comparison's JSON holds its aggregates and per-seed scores: a few KB a run.
+BASELINE_BYTES = 1 << 28
+
+
 def read_baseline(path: Path, plan: Plan) -> dict[str, Any]:
     """A comparison JSON written by ``rlcli compare --output``, checked before anything runs:
     its aggregates well formed, and some of its runs in this comparison (by id)."""
     where = f"--baseline {path}"
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise SpecError([Issue((), f"{where}: no such file")]) from None
-    except (OSError, UnicodeDecodeError, ValueError) as exc:
-        raise SpecError([Issue((), f"{where}: not a JSON file ({exc})")]) from None
+        data = read_json(path, BASELINE_BYTES)
+    except Unreadable as why:
+        raise SpecError([Issue((), f"{where}: no such file" if why.missing else
+                                   f"{where}: {why.reason}")]) from None
     if not isinstance(data, dict) or not isinstance(data.get("aggregates"), list):
         raise SpecError([Issue((), f"{where}: not a comparison written by "
                                    "`rlcli compare --output`")])

@@ -19,7 +19,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import Issue, RlcliError, SpecError, printable
-from ..files import read_at_most
+from ..files import Unreadable, read_json
 from ..result import atomic_write
 from .study import Task
 
@@ -204,18 +204,13 @@ class Cache:
     def _read(path: Path, key: str) -> tuple[str, bool] | None:
         """The entry's result and whether it converged, if the entry checks out."""
         try:
-            if not path.is_file():
-                return None  # a device (/dev/zero), a directory
-            raw = read_at_most(path, CACHE_ENTRY_BYTES)
-            if raw is None:
-                return None  # too large to be a result
-            entry = json.loads(raw)
+            entry = read_json(path, CACHE_ENTRY_BYTES)
             text = entry["result"]
             if not isinstance(text, str) or entry["key"] != key \
                     or entry["sha256"] != _digest(text):
                 return None  # another task's result, or a changed one
             converged = json.loads(text)["converged"]
-        except (OSError, ValueError, RecursionError, KeyError, TypeError):
+        except (Unreadable, ValueError, RecursionError, KeyError, TypeError):
             return None  # not an entry of this cache: run the task again
         return text, bool(converged)
 

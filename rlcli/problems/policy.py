@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from ..errors import Issue, IssueList, SpecError, did_you_mean
-from ..files import read_at_most
+from ..files import Unreadable, read_json
 from ..models import FiniteMDP, NumberedNames
 from ..spec import DeterministicPolicy, ResultPolicy, StochasticPolicy
 
@@ -186,25 +185,15 @@ def read_result(policy: ResultPolicy, spec_dir: Path | None) -> dict[str, Any]:
     """The JSON object of a result file (the one reader of ``policy: {kind: result}`` and
     ``simulate --policy``): a regular file, bounded, parsed without echoing its bytes."""
     path = _resolve(policy, spec_dir)
-
-    def refuse(why: str) -> SpecError:
-        return SpecError([Issue(("policy", "path"), f"{str(path)!r} {why}")])
-
-    if not path.exists():
-        raise SpecError([Issue(("policy", "path"), f"no such result file {str(path)!r}")])
-    if path.is_dir():
-        raise refuse("is a directory, not a result JSON written by rlcli solve")
-    if not path.is_file():  # a device (/dev/zero) or a pipe: never read
-        raise refuse("is not a regular file, so not a result JSON written by rlcli solve")
     try:
-        raw = read_at_most(path, RESULT_BYTES)
-        if raw is None:
-            raise refuse(f"is larger than {RESULT_BYTES:,} bytes; not a result of rlcli solve")
-        data = json.loads(raw.decode("utf-8"))
-    except (OSError, ValueError, RecursionError):  # RecursionError: JSON nested too deeply
-        raise refuse("is not a result JSON written by rlcli solve") from None
+        data = read_json(path, RESULT_BYTES)
+    except Unreadable as why:
+        raise SpecError([Issue(("policy", "path"), f"no such result file {str(path)!r}"
+                               if why.missing else f"{str(path)!r} is not a result JSON "
+                               f"written by rlcli solve: it {why.reason}")]) from None
     if not isinstance(data, dict):
-        raise refuse("is not a result JSON written by rlcli solve")
+        raise SpecError([Issue(("policy", "path"), f"{str(path)!r} is not a result JSON "
+                                                   "written by rlcli solve")])
     return data
 
 
