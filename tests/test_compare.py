@@ -627,3 +627,19 @@ def test_a_worker_that_dies_fails_its_task_and_is_replaced(monkeypatch: pytest.M
     assert sorted(by_index) == [0, 1, 2, 3]
     assert by_index[1].status == "failed" and "worker process died" in (by_index[1].error or "")
     assert all(by_index[i].status == "ok" for i in (0, 2, 3))
+
+
+def test_a_comparison_too_large_to_check_is_refused_at_once(tmp_path: Path) -> None:
+    """Issue 19 §1: a 1.3 KB comparison file with an 800,000-point grid validated for minutes.
+    Refused before any run is loaded, with the estimate, in a file and on the command line."""
+    path = write(tmp_path / "big.yaml", yaml.safe_dump({
+        "seeds": 2, "runs": [{"spec": str(Q_SPEC)}],
+        "grid": {"solver.episodes": list(range(100, 1000)), "seed": list(range(900))}}))
+    done = runner.invoke(app, ["validate", str(path)])
+    assert done.exit_code == 2
+    assert f"{path}:2:3: grid: a comparison of 810,000 runs × 2 seeds (1,620,000 solves) " \
+           "would take about" in done.stderr and "at most 10,000 runs" in done.stderr
+    done = runner.invoke(app, ["compare", str(Q_SPEC), "--seeds", "10000", "--grid",
+                               "solver.episodes=" + ",".join(map(str, range(100, 111)))])
+    assert done.exit_code == 2 and "--grid: a comparison of 11 runs × 10,000 seeds " \
+                                   "(110,000 solves)" in done.stderr

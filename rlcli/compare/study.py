@@ -13,6 +13,7 @@ import functools
 import hashlib
 import itertools
 import json
+import math
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Annotated, Any
@@ -29,6 +30,20 @@ from ..spec import Count, Expect, MeasureName, Name, Strict
 from ..validation import issues_from
 
 DEFAULT_SEEDS = 10
+# Every run is loaded and checked before anything runs (about 1.3 ms a run, 30 µs a solve,
+# measured on a 2-core machine), so a comparison's size is bounded: a 1 KB file with an
+# 800,000-point grid would validate for 17 minutes.
+MAX_RUNS = 10_000
+MAX_SOLVES = 100_000
+
+
+def _check_size(runs: int, seeds: int, where: tuple[str | int, ...]) -> Issue | None:
+    """Why a comparison of ``runs`` runs × ``seeds`` seeds is too large to plan, if it is."""
+    if runs <= MAX_RUNS and runs * seeds <= MAX_SOLVES:
+        return None
+    return Issue(where, f"a comparison of {runs:,} runs × {seeds:,} seeds ({runs * seeds:,} "
+                        f"solves) would take about {runs * 1.3e-3 + runs * seeds * 3e-5:,.0f} s "
+                        f"only to check; at most {MAX_RUNS:,} runs and {MAX_SOLVES:,} solves")
 
 
 class StudyRun(Strict):
@@ -127,6 +142,11 @@ def from_arguments(specs: list[Path], solvers: list[str], grid: list[str], sets:
     """``rlcli compare SPEC... --solver A,B --grid K=V1,V2 --set K=V``: the Cartesian product
     of specs × solvers × grid values."""
     axes = [_grid_axis(text) for text in grid]
+    too_large = _check_size(len(specs) * max(len(solvers), 1) * math.prod(len(vs) for _, vs in
+                                                                        axes), seeds,
+                            ("--grid" if grid else "--seeds",))
+    if too_large is not None:
+        raise SpecError([too_large])
     entries = []
     for spec in specs:
         choices: list[str | None] = [*solvers] or [None]  # None: the spec's own
@@ -149,6 +169,10 @@ def from_file(path: Path, *, seeds: int | None = None, sets: list[str] | None = 
         raise source.error(issues_from(exc, data, Study)) from None
     count = seeds or study.seeds
     grid = [[(key, v) for v in values] for key, values in study.grid.items()]
+    too_large = _check_size(len(study.runs) * math.prod(map(len, grid)), count,
+                            ("grid",) if study.grid else ("runs",))
+    if too_large is not None:
+        raise source.error([too_large])
     variants = []
     for i, run in enumerate(study.runs):
         spec = path.parent / run.spec
