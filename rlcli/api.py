@@ -546,6 +546,10 @@ def solve(
         raise SolverError(f"numerical breakdown in a linear solve ({exc}); rescale the problem "
                           "(rewards, costs, matrices, initial state)") from None
     ensure_finite(solution)
+    if stop.interrupted and solution.stop_reason is None:
+        # The interrupt came after the solver's last safe point: its answer is whole, and the
+        # result says it was interrupted, as the exit code (130) does.
+        solution = replace(solution, stop_reason="interrupted")
     if isinstance(prepared.model, FiniteMDP) and prepared.model.discretization is not None:
         solution = replace(solution, extras={**solution.extras,
                                              **_on_the_system(prepared.model, solution,

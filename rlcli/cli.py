@@ -190,9 +190,10 @@ SetOption = Annotated[
 
 
 @contextmanager
-def _interruptible() -> Iterator[Any]:
+def _interruptible(then: str = "stopping at the next safe point") -> Iterator[Any]:
     """SIGINT / SIGTERM ask the running solver to stop at its next safe point (it returns the
-    answer so far); a second one stops at once (``KeyboardInterrupt``, exit code 130)."""
+    answer so far), or what ``then`` says; a second one stops at once (``KeyboardInterrupt``,
+    exit code 130)."""
     import signal
 
     from .solvers.base import StopSignal
@@ -204,7 +205,7 @@ def _interruptible() -> Iterator[Any]:
         if stop.interrupted:
             raise KeyboardInterrupt
         stop.interrupted = True
-        _stderr("interrupted: stopping at the next safe point (again to stop at once)")
+        _stderr(f"interrupted: {then} (again to stop at once)")
 
     try:
         for sig in previous:
@@ -570,24 +571,35 @@ def compare(
         finally:
             if bar is not None:
                 bar.stop()
-        from .result import json_lines
-
-        data = comparison.to_dict()  # built once for the JSON, the file and the figure
-        text = json_lines(data) if output is not None or json_ else ""
-        _write_comparison(comparison, data, text, output, csv, markdown, plot)
-        if json_:
-            sys.stdout.write(text + "\n")
-        elif not quiet:
-            from rich.console import Console
-
-            from .render.compare import render as render_comparison
-
-            render_comparison(comparison, Console())
-        for line in [*comparison.notes(), *comparison.failures()]:
-            _stderr(line)
+        # Once the runs are done, an interrupt must not lose them: it waits while they are
+        # written and shown (nothing is cut short, so the exit code stays the comparison's),
+        # and only a second one stops at once.
+        with _interruptible("every run has finished; writing them first"):
+            _report_comparison(comparison, output, csv, markdown, plot, json_, quiet)
         if comparison.interrupted:
             _stderr("interrupted: the runs that finished are reported")
         raise typer.Exit(comparison.exit_code)
+
+
+def _report_comparison(comparison: Any, output: Path | None, csv: Path | None,
+                       markdown: Path | None, plot: Path | None, json_: bool,
+                       quiet: bool) -> None:
+    """Write and show a comparison that has run."""
+    from .result import json_lines
+
+    data = comparison.to_dict()  # built once for the JSON, the file and the figure
+    text = json_lines(data) if output is not None or json_ else ""
+    _write_comparison(comparison, data, text, output, csv, markdown, plot)
+    if json_:
+        sys.stdout.write(text + "\n")
+    elif not quiet:
+        from rich.console import Console
+
+        from .render.compare import render as render_comparison
+
+        render_comparison(comparison, Console())
+    for line in [*comparison.notes(), *comparison.failures()]:
+        _stderr(line)
 
 
 @contextmanager

@@ -643,3 +643,29 @@ def test_a_comparison_too_large_to_check_is_refused_at_once(tmp_path: Path) -> N
                                "solver.episodes=" + ",".join(map(str, range(100, 111)))])
     assert done.exit_code == 2 and "--grid: a comparison of 11 runs × 10,000 seeds " \
                                    "(110,000 solves)" in done.stderr
+
+
+def test_an_interrupt_while_the_report_is_written_loses_nothing(tmp_path: Path,
+                                                                monkeypatch) -> None:
+    """Issue 19 §2: one Ctrl-C after every run had finished (while the comparison was being
+    written) lost the whole output. It now waits until everything is written and shown, and
+    the exit code stays the comparison's (nothing was cut short)."""
+    import os
+    import signal
+
+    from rlcli import cli
+
+    real = cli._write_comparison
+
+    def interrupted_meanwhile(*args: Any) -> None:
+        os.kill(os.getpid(), signal.SIGINT)
+        real(*args)
+
+    monkeypatch.setattr(cli, "_write_comparison", interrupted_meanwhile)
+    out = tmp_path / "c.json"
+    done = runner.invoke(app, ["compare", str(Q_SPEC), "--seeds", "2", "--jobs", "1",
+                               "--set", "solver.episodes=300", "--output", str(out), "--quiet"])
+    assert done.exit_code == 0, done.output
+    assert "every run has finished; writing them first" in done.stderr
+    data = json.loads(out.read_text())
+    assert data["exit_code"] == 0 and "interrupted" not in data

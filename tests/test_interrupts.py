@@ -127,3 +127,96 @@ def test_a_learner_time_limit(tmp_path: Path) -> None:
     assert data["converged"] is False and data["stop_reason"] == "time_limit"
     assert data["message"].startswith("stopped at time_limit=2 s")
     assert 0 < data["episodes"] < 10_000_000
+
+
+# ---------------------------------------------------------------------------------------------
+# Several processes (issue 19 §2): the workers leave signals to the parent
+# ---------------------------------------------------------------------------------------------
+DEEP_SEEDS = """name: slow-deep
+problem: {kind: cartpole}
+solver: {algorithm: ppo, steps: 20000000, seeds: 2}
+"""
+SLOW_COMPARISON = """name: slow-comparison
+seeds: 4
+runs:
+  - {spec: spec.yaml}
+"""
+
+
+def in_a_group(tmp_path: Path, *args: str) -> subprocess.Popen[str]:
+    """The command as the leader of a process group of its own, as a CI runner, `timeout` or
+    a container stop signals it (the whole group)."""
+    return subprocess.Popen([*CLI, *args], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True, cwd=tmp_path)
+
+
+def no_process_left(group: int) -> None:
+    """No process of the group is alive a moment after the command exited."""
+    import os
+
+    deadline = time.monotonic() + 5
+    while time.monotonic() < deadline:
+        try:
+            os.killpg(group, 0)
+        except ProcessLookupError:
+            return
+        time.sleep(0.1)
+    raise AssertionError("a worker outlived the command")
+
+
+def ended_within(process: subprocess.Popen[str], seconds: float) -> str:
+    try:
+        _, err = process.communicate(timeout=seconds)
+    except subprocess.TimeoutExpired:  # pragma: no cover - the failure being tested for
+        import os
+
+        os.killpg(process.pid, signal.SIGKILL)
+        raise
+    return err
+
+
+@pytest.mark.parametrize("to", ["group", "parent"])
+def test_a_signal_stops_every_seed_of_a_deep_learner(tmp_path: Path, to: str) -> None:
+    """PPO with 2 seeds trains them on 2 forked workers. A SIGTERM to the process group hung
+    (the workers died, and the pool waited forever for their tasks); one to the parent alone
+    let the workers train their whole budget and then wrote `converged: true` beside exit 130.
+    Now either stops both trainings at their next chunk, writes them, and exits 130."""
+    pytest.importorskip("jax")
+    (tmp_path / "spec.yaml").write_text(DEEP_SEEDS, encoding="utf-8")
+    process = in_a_group(tmp_path, "solve", "spec.yaml", "--quiet", "--output", "t.json")
+    time.sleep(20.0)  # compiled and training
+    assert process.poll() is None, process.communicate()[1]
+    if to == "group":
+        import os
+
+        os.killpg(process.pid, signal.SIGTERM)
+    else:
+        process.send_signal(signal.SIGINT)
+    err = ended_within(process, 90)
+    assert process.returncode == 130, err
+    data = json.loads((tmp_path / "t.json").read_text(encoding="utf-8"))
+    assert data["converged"] is False and data["interrupted"] is True, data["message"]
+    assert data["seeds"]["count"] == 2 and 0 < data["steps"] < 20_000_000
+    assert "Traceback" not in err
+    no_process_left(process.pid)
+
+
+def test_a_group_sigterm_stops_a_comparison_and_writes_what_finished(tmp_path: Path) -> None:
+    """The comparison's workers ignore the group's SIGTERM; the parent stops them, writes the
+    runs that finished and exits 130, and no worker is left."""
+    (tmp_path / "spec.yaml").write_text(SLOW_LEARNER.replace("seeds: 2", "seeds: 1"),
+                                        encoding="utf-8")
+    (tmp_path / "study.yaml").write_text(SLOW_COMPARISON, encoding="utf-8")
+    process = in_a_group(tmp_path, "compare", "study.yaml", "--jobs", "2", "--quiet",
+                         "--output", "c.json")
+    time.sleep(6.0)
+    assert process.poll() is None, process.communicate()[1]
+    import os
+
+    os.killpg(process.pid, signal.SIGTERM)
+    err = ended_within(process, 30)
+    assert process.returncode == 130, err
+    data = json.loads((tmp_path / "c.json").read_text(encoding="utf-8"))
+    assert data["interrupted"] is True
+    assert "Traceback" not in err
+    no_process_left(process.pid)

@@ -12,7 +12,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parent.parent / "rlcli"
 # Layers from the bottom up, as in ARCHITECTURE.md; a module belongs to the first prefix it has.
 LAYERS = [
-    ["errors", "lazy", "defaults", "files"],
+    ["errors", "lazy", "defaults", "files", "workers"],
     ["loader", "validation"],
     ["spec", "schedules", "arrays"],
     ["models", "linear_systems", "sampler", "envs", "continuous", "expressions", "discretize",

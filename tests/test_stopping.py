@@ -247,3 +247,18 @@ def test_cli_reports_the_floor(tmp_path: Path) -> None:
     data = json.loads(result.stdout)
     assert data["stop_reason"] == "rounding_floor" and data["iterations"] < 1000
     assert "below the rounding floor" in result.stderr
+
+
+@pytest.mark.parametrize("spec", ["lqr_double_integrator.yaml", "forest.yaml"])
+def test_an_interrupt_after_the_last_safe_point_is_still_in_the_result(spec: str) -> None:
+    """Issue 19 §2: an interrupt that came after the solver's last poll (a direct solve, or
+    the end of a learner's training) gave exit 130 beside a result that did not say it was
+    interrupted. The answer is whole, and now says so too."""
+    from rlcli.api import solve
+    from rlcli.solvers.base import StopSignal
+
+    stop = StopSignal()
+    stop.interrupted = True  # as the signal handler sets it, at any moment of the solve
+    result = solve(Path(__file__).resolve().parent.parent / "specs" / spec, stop=stop)
+    assert result.solution.interrupted and result.exit_code == 130
+    assert json.loads(result.to_json())["interrupted"] is True

@@ -10,17 +10,16 @@ from __future__ import annotations
 
 import hashlib
 import json
-import multiprocessing
-import signal
 import sys
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
+from .. import workers
 from ..errors import Issue, RlcliError, SpecError, printable
 from ..files import Unreadable, read_json
 from ..result import atomic_write
+from ..workers import Died
 from .study import Task
 
 OnDone = Callable[["Outcome"], None]
@@ -88,83 +87,16 @@ def run_sequentially(tasks: list[Task], on_done: OnDone) -> None:
 
 
 def run_in_processes(tasks: list[Task], jobs: int, on_done: OnDone) -> None:
-    """``jobs`` worker processes, each fed one task at a time over its own pipe. Workers are
-    forked where the system can (one starts in milliseconds, and a script calling ``compare``
-    needs no ``if __name__ == "__main__"`` guard); the parent's only other thread is the
-    progress bar's, which the workers never touch. A worker that dies fails its task, not the
-    others', and is replaced. On an interrupt every worker is stopped at once: with a pipe of
-    its own, one killed in the middle of sending its result can leave nothing waiting on it
-    (``concurrent.futures``' pool could then hang at exit)."""
-    from multiprocessing.connection import wait as ready_of
+    """``jobs`` worker processes (``rlcli.workers``), each fed one task at a time. A worker
+    that dies fails its task, not the others', and is replaced; on an interrupt every worker
+    is stopped at once and what finished is kept."""
+    def done(index: int, outcome: Outcome | Died) -> None:
+        if isinstance(outcome, Died):  # killed, out of memory
+            outcome = Outcome(tasks[index], "failed", 1, error="the worker process died "
+                                                               f"(exit code {outcome.exit_code})")
+        on_done(outcome)
 
-    methods = multiprocessing.get_all_start_methods()
-    context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
-    todo = list(reversed(tasks))
-    busy: dict[_Worker, Task] = {}
-    workers: list[_Worker] = []
-
-    def feed(worker: _Worker) -> None:
-        if todo:
-            busy[worker] = todo.pop()
-            worker.conn.send(busy[worker])
-
-    try:
-        for _ in range(min(jobs, len(tasks))):
-            workers.append(_Worker(context))
-            feed(workers[-1])
-        while busy:
-            ready = set(ready_of([w.conn for w in busy] + [w.process.sentinel for w in busy]))
-            for worker in [w for w in busy if w.conn in ready or w.process.sentinel in ready]:
-                task = busy.pop(worker)
-                outcome = worker.receive(task)
-                if not worker.process.is_alive():  # it died: a new one takes its place
-                    worker.stop()
-                    workers[workers.index(worker)] = worker = _Worker(context)
-                on_done(outcome)
-                feed(worker)
-    finally:
-        for worker in workers:
-            worker.stop()
-
-
-class _Worker:
-    """A worker process and the parent's end of its pipe."""
-
-    def __init__(self, context: Any):
-        self.conn, child = context.Pipe()
-        self.process = context.Process(target=_serve, args=(child,), daemon=True)
-        self.process.start()
-        child.close()
-
-    def receive(self, task: Task) -> Outcome:
-        try:
-            outcome: Outcome = self.conn.recv()
-            return outcome
-        except (EOFError, OSError):  # it died mid-task (killed, out of memory)
-            self.process.join(timeout=1)
-            code = self.process.exitcode
-            return Outcome(task, "failed", 1,
-                           error=f"the worker process died (exit code {code})")
-
-    def stop(self) -> None:
-        if self.process.is_alive():
-            self.process.terminate()
-        self.process.join(timeout=5)
-        self.conn.close()
-
-
-def _serve(conn: Any) -> None:
-    """A worker's life: solve each task sent until the pipe closes. Ctrl-C is the parent's
-    to handle (it stops the workers and keeps what finished); a forked worker drops the
-    parent's SIGTERM handler, so that stopping it stops it."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    while True:
-        try:
-            task = conn.recv()
-        except (EOFError, OSError):
-            return
-        conn.send(execute(task))
+    workers.run(tasks, jobs, execute, done)
 
 
 # A cache entry holds one result; one of 60,000 episodes is ~4 MB. Past this it is not read.

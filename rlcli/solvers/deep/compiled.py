@@ -81,38 +81,56 @@ class Run(NamedTuple):
 
 
 MAX_CHUNKS = 20  # a stop is seen within about 1/20 of the budget
+MIN_CHUNKS = 10  # fewer equal ones (a prime length has one): a shorter last chunk instead
 
 
-def chunks(length: int) -> int:
-    """How many equal chunks a loop of ``length`` steps runs in: the largest divisor of
-    ``length`` up to MAX_CHUNKS (equal chunks compile once)."""
-    return next(d for d in range(min(length, MAX_CHUNKS), 0, -1) if length % d == 0)
+def chunk_size(length: int) -> int:
+    """The steps of each chunk of a loop of ``length`` (the last may be shorter): the largest
+    divisor count up to MAX_CHUNKS, as equal chunks compile once; where that is fewer than
+    MIN_CHUNKS (a stop would wait for most of the run), ⌈length / MAX_CHUNKS⌉, and the last
+    chunk compiles once more."""
+    equal = next(d for d in range(min(length, MAX_CHUNKS), 0, -1) if length % d == 0)
+    if equal >= MIN_CHUNKS or length <= MIN_CHUNKS:
+        return length // equal
+    return -(-length // MAX_CHUNKS)
 
 
 def train_loop(rt: Runtime, body: Callable[[Any, Any], tuple[Any, Any]], carry: Any,
                xs: Any) -> Run:
     """``lax.scan(body, carry, xs)`` over the leading axis of ``xs``: one compiled function
-    (the scan over a chunk), called chunk by chunk with the carry passed on, polling the stop
-    signal after each; the log of the chunks that ran, concatenated."""
+    per chunk length (the scan over a chunk), called chunk by chunk with the carry passed on,
+    polling the stop signal after each; the log of the chunks that ran, concatenated."""
     jax = rt.jax
     length = len(jax.tree_util.tree_leaves(xs)[0])
-    size = length // chunks(length)
+    size = chunk_size(length)
     pieces = [jax.tree_util.tree_map(lambda a, i=i: a[i:i + size], xs)
               for i in range(0, length, size)]
-    started = time.perf_counter()
-    step = jax.jit(lambda c, x: jax.lax.scan(body, c, x)).lower(carry, pieces[0]).compile()
-    compile_s = time.perf_counter() - started
-    started = time.perf_counter()
+    scan = jax.jit(lambda c, x: jax.lax.scan(body, c, x))
+    steps: dict[int, Any] = {}  # chunk length -> its compiled scan
+    compile_s = 0.0
+
+    def step_for(piece: Any) -> Any:
+        nonlocal compile_s
+        n = len(jax.tree_util.tree_leaves(piece)[0])
+        if n not in steps:
+            began = time.perf_counter()
+            steps[n] = scan.lower(carry, piece).compile()
+            compile_s += time.perf_counter() - began
+        return steps[n]
+
+    step_for(pieces[0])
+    started, compiled_before = time.perf_counter(), compile_s
     logs, stopped = [], None
     for i, piece in enumerate(pieces, 1):
-        carry, log = jax.block_until_ready(step(carry, piece))
+        carry, log = jax.block_until_ready(step_for(piece)(carry, piece))
         logs.append(log)
         rt.report(i / len(pieces), _chunk_return(log))
         stopped = rt.stop()
         if stopped is not None:
             break
     log = jax.tree_util.tree_map(lambda *a: np.concatenate([np.asarray(x) for x in a]), *logs)
-    return Run(carry, log, compile_s, time.perf_counter() - started, stopped)
+    run_s = time.perf_counter() - started - (compile_s - compiled_before)
+    return Run(carry, log, compile_s, run_s, stopped)
 
 
 def _chunk_return(log: Any) -> float | None:

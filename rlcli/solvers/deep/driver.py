@@ -14,7 +14,6 @@ from __future__ import annotations
 import copy
 import multiprocessing
 import os
-import signal
 import sys
 import time
 from collections.abc import Callable
@@ -29,6 +28,8 @@ from ...defaults import MAX_STEPS
 from ...errors import Issue, SolverError, SpecError
 from ...models import FiniteMDP
 from ...networks import NetworkPolicy
+from ...workers import Died
+from ...workers import run as workers_run
 from .. import measures
 from ..base import INFINITE, Solution, SolverEntry, Task
 from . import compiled, runtime
@@ -278,6 +279,7 @@ class _Board:
 
     def __init__(self, seeds: int, steps: int, task: Task) -> None:
         self.slots = RawArray("d", [0.0, np.nan] * seeds)
+        self.stop = RawArray("i", 1)  # 1: the parent was interrupted (``_forked``)
         self.steps, self.seeds, self.advance = steps, seeds, task.advance
 
     def reporter(self, seed: int, draw: bool = True) -> Callable[[float, float | None], None]:
@@ -323,39 +325,45 @@ _JOB: dict[str, Any] = {}  # what forked workers inherit: the job, not pickled
 def _forked(name: str, algorithm: DeepAlgorithm, model: Any, config: Any,
             generators: list[np.random.Generator], workers: int,
             task: Task, board: _Board) -> list[tuple[Trained, float]]:
-    # A worker inherits the stop signal too: rlcli's SIGINT handler, forked with it, sets the
-    # worker's copy, and the time limit's deadline is on the same clock.
+    """The seeds on forked workers (``rlcli.workers``, which leave signals to this process).
+    A stop here (Ctrl-C, SIGTERM, to this process or the whole group) is passed on through
+    the board, so each worker ends its training at its next chunk and sends the networks
+    trained so far; the time limit's deadline is on the workers' clock too."""
     _JOB.update(name=name, algorithm=algorithm, model=model, config=config, stop=task.stop,
                 board=board)
-    pool = multiprocessing.get_context("fork").Pool(workers, initializer=_worker)
+    runs: dict[int, tuple[Trained, float]] = {}
+
+    def done(seed: int, run: tuple[Trained, float] | Died) -> None:
+        if isinstance(run, Died):
+            raise SolverError(f"the process training seed {seed} died (exit code "
+                              f"{run.exit_code}); out of memory?")
+        runs[seed] = run
+
+    def poll() -> None:
+        if task.stop.reason() == "interrupted":
+            board.stop[0] = 1
+        board.show()
+
     try:
-        pending = pool.map_async(_train_one, list(enumerate(generators)), chunksize=1)
-        while not pending.ready():  # the workers fill their slots; the bar is drawn here
-            pending.wait(0.25)
-            board.show()
-        runs = pending.get()
-        pool.close()  # the workers exit when the queue is done with
-        return runs
+        workers_run(list(enumerate(generators)), workers, _train_one, done, poll=poll)
     finally:
-        pool.terminate()
-        pool.join()
         _JOB.clear()
+    return [runs[i] for i in sorted(runs)]
 
 
-def _worker() -> None:
-    """A worker is one core's: XLA's CPU client on one thread. It keeps the stop signal's
-    SIGINT handler but not rlcli's SIGTERM one, which only asks for a stop: the pool ends its
-    workers with SIGTERM, and a worker that only took note would never exit (seen: the
-    command hung at the pool's end)."""
-    os.environ["XLA_FLAGS"] = (os.environ.get("XLA_FLAGS", "")
-                               + " --xla_cpu_multi_thread_eigen=false").strip()
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+def _worker_stop() -> str | None:
+    """A worker's stop: the parent's interrupt, passed on through the board, or the time
+    limit on its own clock."""
+    return "interrupted" if _JOB["board"].stop[0] else _JOB["stop"].reason()
 
 
 def _train_one(job: tuple[int, np.random.Generator]) -> tuple[Trained, float]:
     seed, rng = job
+    flags = os.environ.get("XLA_FLAGS", "")
+    if "--xla_cpu_multi_thread_eigen" not in flags:  # a worker is one core's: XLA on one thread
+        os.environ["XLA_FLAGS"] = f"{flags} --xla_cpu_multi_thread_eigen=false".strip()
     started = time.perf_counter()
-    rt = compiled.Runtime(*runtime.modules(_JOB["name"]), _JOB["stop"].reason,
+    rt = compiled.Runtime(*runtime.modules(_JOB["name"]), _worker_stop,
                           _JOB["board"].reporter(seed, draw=False))
     env = environment(_JOB["model"], rt.jax, _JOB["config"])
     trained = _train(_JOB["algorithm"], env, _JOB["config"], rng, rt)

@@ -1,0 +1,137 @@
+"""Worker processes for independent jobs — the seeds of a deep learner, the solves of a
+comparison — each worker fed one job at a time over a pipe of its own.
+
+Signals are the parent's to handle. A worker ignores SIGINT and SIGTERM: a Ctrl-C at the
+terminal, or a SIGTERM to the whole process group (as ``timeout``, a CI runner or a container
+stop sends), reaches every worker too, and a worker that died of it would take its job with it
+(``multiprocessing.Pool`` then waits forever for the lost task). The parent decides what a stop
+means — the deep learners ask their workers to finish early through shared memory, a
+comparison kills its workers and keeps what finished — and ends every worker before it
+returns: an idle one by closing its pipe, a busy one by SIGKILL. On Linux a worker is also
+killed by the kernel when the parent dies (``PR_SET_PDEATHSIG``), so none outlives a
+``kill -9`` of the command.
+
+A worker that dies (killed, out of memory) fails its job only (``Died``) and is replaced.
+Workers are forked where the system can (one starts in milliseconds, inherits what the parent
+built, and a script needs no ``if __name__ == "__main__"`` guard); elsewhere they are spawned,
+and ``work`` must then be a module-level function.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import multiprocessing
+import os
+import signal
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from multiprocessing.connection import wait
+from typing import Any, Generic, TypeVar
+
+Job = TypeVar("Job")
+Done = TypeVar("Done")
+_PR_SET_PDEATHSIG = 1  # prctl(2)
+
+
+@dataclass(frozen=True)
+class Died:
+    """A worker that died during its job, with its exit code (−N: killed by signal N)."""
+
+    exit_code: int | None
+
+
+def run(jobs: Sequence[Job], workers: int, work: Callable[[Job], Done],
+        on_done: Callable[[int, Done | Died], None], *,
+        poll: Callable[[], None] | None = None, every: float = 0.25) -> None:
+    """``work(job)`` for every job on ``workers`` processes, ``on_done(index, result)`` in the
+    parent as each finishes (in the order they finish); ``poll()``, if given, at least every
+    ``every`` seconds while they run. Every worker is ended when this returns or raises (a
+    KeyboardInterrupt in the parent: the jobs still running are abandoned)."""
+    methods = multiprocessing.get_all_start_methods()
+    context = multiprocessing.get_context("fork" if "fork" in methods else "spawn")
+    todo = list(reversed(range(len(jobs))))
+    busy: dict[_Worker[Done], int] = {}
+    started: list[_Worker[Done]] = []
+
+    def feed(worker: _Worker[Done]) -> None:
+        if todo:
+            busy[worker] = todo.pop()
+            worker.conn.send(jobs[busy[worker]])
+
+    try:
+        for _ in range(min(workers, len(jobs))):
+            started.append(_Worker(context, work))
+            feed(started[-1])
+        while busy:
+            ready = set(wait([w.conn for w in busy] + [w.process.sentinel for w in busy],
+                             timeout=None if poll is None else every))
+            if poll is not None:
+                poll()
+            for worker in [w for w in busy if w.conn in ready or w.process.sentinel in ready]:
+                index = busy.pop(worker)
+                done = worker.receive()
+                if not worker.process.is_alive():  # it died: a new one takes its place
+                    worker.end(busy=False)
+                    started[started.index(worker)] = worker = _Worker(context, work)
+                on_done(index, done)
+                feed(worker)
+    finally:
+        for worker in started:
+            worker.end(busy=worker in busy)
+
+
+class _Worker(Generic[Done]):
+    """A worker process and the parent's end of its pipe."""
+
+    def __init__(self, context: Any, work: Callable[[Any], Done]):
+        self.conn, child = context.Pipe()
+        self.process = context.Process(target=_serve, args=(child, work, os.getpid()),
+                                       daemon=True)
+        self.process.start()
+        child.close()
+
+    def receive(self) -> Done | Died:
+        try:
+            done: Done = self.conn.recv()
+            return done
+        except (EOFError, OSError):  # it died mid-job
+            self.process.join(timeout=1)
+            return Died(self.process.exitcode)
+
+    def end(self, busy: bool) -> None:
+        """An idle worker leaves when its pipe closes; a busy one is killed (it ignores
+        SIGTERM)."""
+        self.conn.close()
+        if not busy:
+            self.process.join(timeout=5)
+        if self.process.is_alive():
+            self.process.kill()
+        self.process.join()
+
+
+def _serve(conn: Any, work: Callable[[Any], Any], parent: int) -> None:
+    """A worker's life: ``work`` each job sent until the pipe closes (module docstring)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    _die_with_parent()
+    if os.getppid() != parent:  # it died before the kernel was asked to tell
+        return
+    while True:
+        try:
+            job = conn.recv()
+        except (EOFError, OSError):
+            return
+        done = work(job)
+        try:
+            conn.send(done)
+        except OSError:  # the parent stopped listening
+            return
+
+
+def _die_with_parent() -> None:
+    """Linux: the kernel kills this process when its parent dies (elsewhere: nothing)."""
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+    except (OSError, AttributeError):
+        pass
