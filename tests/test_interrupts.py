@@ -220,3 +220,32 @@ def test_a_group_sigterm_stops_a_comparison_and_writes_what_finished(tmp_path: P
     assert data["interrupted"] is True
     assert "Traceback" not in err
     no_process_left(process.pid)
+
+
+@pytest.mark.parametrize("to", ["group", "parent"])
+def test_a_sigterm_stops_a_ray_comparison_and_writes_what_finished(tmp_path: Path,
+                                                                   to: str) -> None:
+    """Issue 19 §2: with --backend ray a SIGTERM lost the output in 6 of 6 runs (Ray's own
+    handler dumped a stack trace and aborted; its processes outlived the command). Now Ray's
+    handlers are replaced by rlcli's again after `ray.init`: exit 130, the JSON written, and
+    no Ray process left in the command's group."""
+    pytest.importorskip("ray")
+    (tmp_path / "spec.yaml").write_text(SLOW_LEARNER.replace("seeds: 2", "seeds: 1"),
+                                        encoding="utf-8")
+    (tmp_path / "study.yaml").write_text(SLOW_COMPARISON, encoding="utf-8")
+    process = in_a_group(tmp_path, "compare", "study.yaml", "--backend", "ray", "--jobs", "2",
+                         "--quiet", "--output", "c.json")
+    time.sleep(20.0)  # Ray started and the runs under way
+    assert process.poll() is None, process.communicate()[1]
+    import os
+
+    if to == "group":
+        os.killpg(process.pid, signal.SIGTERM)
+    else:
+        process.send_signal(signal.SIGTERM)
+    err = ended_within(process, 60)
+    assert process.returncode == 130, err
+    data = json.loads((tmp_path / "c.json").read_text(encoding="utf-8"))
+    assert data["interrupted"] is True
+    assert "Traceback" not in err and "SIGTERM received" not in err
+    no_process_left(process.pid)

@@ -6,7 +6,9 @@ whose result comes back as its JSON text inside an ``Outcome`` (a frozen datacla
 data, which Ray pickles like any return value) — so Ray gives the same bytes as the other
 backends, apart from ``wall_time_s``. Outcomes are streamed to ``on_done`` as they finish
 (``ray.wait`` one at a time), a task whose worker dies is a failed outcome like any other, and
-Ctrl-C cancels what is still pending so the session can record it as interrupted.
+Ctrl-C or SIGTERM cancels what is still pending so the session can record it as interrupted
+(``ray.init`` installs handlers of its own, which abort the command on SIGTERM: the command's
+are put back).
 
 On a cluster of several machines every node runs the tasks as this one would: rlcli must be
 installed in the workers' Python, and the spec files (and the arrays they read) must be readable
@@ -20,7 +22,9 @@ from __future__ import annotations
 import contextlib
 import logging
 import os
+import signal
 import socket
+from collections.abc import Iterator
 from typing import TYPE_CHECKING, Any
 
 from ..errors import Issue, RlcliError, SpecError
@@ -37,6 +41,7 @@ MAX_RETRIES = 1
 # How long an --address may take to accept a connection before it is called unreachable;
 # Ray itself keeps retrying an unreachable cluster for minutes.
 CONNECT_TIMEOUT_S = 5.0
+WAIT_S = 0.5  # the longest a wait for the next outcome blocks
 
 
 def _import_ray() -> ModuleType:
@@ -95,13 +100,29 @@ def _start(ray: ModuleType, jobs: int, address: str | None) -> bool:
         if reason is not None:
             raise _cannot_connect(flag, reason)
     try:
-        ray.init(**options)
+        with _keeping_signal_handlers():
+            ray.init(**options)
     except Exception as exc:
         if address is None:  # the machine's trouble (no room in /tmp, ...), not the input's
             raise RlcliError(f"--backend ray: cannot start a local Ray instance "
                              f"({_first_line(exc)})") from exc
         raise _cannot_connect(flag, _first_line(exc)) from None
     return True
+
+
+@contextlib.contextmanager
+def _keeping_signal_handlers() -> Iterator[None]:
+    """Python's SIGINT and SIGTERM handlers as they were: ``ray.init`` installs its own, which
+    dump a stack trace and abort the command (exit 134) on SIGTERM, where rlcli stops the runs
+    and writes what finished."""
+    kept = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        with contextlib.suppress(ValueError):  # not the main thread: none were installed
+            for sig, handler in kept.items():
+                if handler is not None:
+                    signal.signal(sig, handler)
 
 
 def _first_line(exc: BaseException) -> str:
@@ -145,8 +166,8 @@ def run_on_ray(tasks: list[Task], jobs: int, on_done: OnDone, address: str | Non
             num_cpus=1, max_retries=MAX_RETRIES)
         for task in tasks:  # one at a time: an interrupt meanwhile cancels what was submitted
             pending[remote.remote(task)] = task
-        while pending:
-            ready, _ = ray.wait(list(pending), num_returns=1)
+        while pending:  # with a timeout: a signal's handler runs between two waits
+            ready, _ = ray.wait(list(pending), num_returns=1, timeout=WAIT_S)
             for ref in ready:
                 task = pending.pop(ref)
                 try:
