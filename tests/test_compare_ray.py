@@ -172,3 +172,28 @@ def test_ctrl_c_cancels_the_rest_as_interrupted(ray_instance: Any) -> None:
     while ray_instance.available_resources().get("CPU", 0) < 2:
         assert time.monotonic() < deadline, "the cancelled tasks still hold Ray's CPUs"
         time.sleep(0.05)
+
+
+def test_a_task_carries_its_spec_and_files_to_a_node_without_them(tmp_path: Path) -> None:
+    """Issue 19 §3: tasks carried spec paths, so a cluster needed a shared file system. A
+    task's Bundle (the spec and the arrays it reads, here a .npz and a .csv named relative to
+    it, one of them through '..') solves with the originals gone, to the same bytes."""
+    from rlcli.compare.ray_backend import Bundle, execute_shipped
+    from rlcli.compare.runner import execute
+
+    here = tmp_path / "repo" / "specs"
+    (tmp_path / "repo" / "data").mkdir(parents=True)
+    here.mkdir()
+    text = (SPECS / "tabular_files.yaml").read_text().replace(
+        "tabular_files_P.npz", "../data/P.npz")
+    (here / "files.yaml").write_text(text)
+    shutil.copy(SPECS / "tabular_files_P.npz", tmp_path / "repo" / "data" / "P.npz")
+    shutil.copy(SPECS / "tabular_files_R.csv", here / "tabular_files_R.csv")
+    task = from_arguments([here / "files.yaml"], [], [], [], 1).tasks[0]
+    assert set(task.reads) == {"../data/P.npz", "tabular_files_R.csv"}
+    expected = execute(task)
+    bundle = Bundle.of(task)
+    shutil.rmtree(tmp_path / "repo")  # the node has none of the files
+    shipped = execute_shipped(task, bundle)
+    assert shipped.task == task and shipped.status == "ok", shipped.error
+    assert without_wall_time(shipped.result or "") == without_wall_time(expected.result or "")

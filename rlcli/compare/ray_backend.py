@@ -10,11 +10,12 @@ Ctrl-C or SIGTERM cancels what is still pending so the session can record it as 
 (``ray.init`` installs handlers of its own, which abort the command on SIGTERM: the command's
 are put back).
 
-On a cluster of several machines every node runs the tasks as this one would: rlcli must be
-installed in the workers' Python, and the spec files (and the arrays they read) must be readable
-at the same paths there (a shared file system); a task that cannot read its spec fails like any
-other. Ray is an optional dependency (the ``ray`` extra), imported only here and only when asked
-for.
+Each task carries its spec: the spec file and the files it reads (``{file: ...}`` arrays,
+``{kind: result}`` policies) go into Ray's object store once (a ``Bundle``), and the task writes
+them into a temporary directory of its node and solves from there, so a cluster needs no shared
+file system (a file named by an absolute path must be at that path on every node). rlcli must be
+installed in the workers' Python. Ray is an optional dependency (the ``ray`` extra), imported
+only here and only when asked for.
 """
 
 from __future__ import annotations
@@ -24,7 +25,10 @@ import logging
 import os
 import signal
 import socket
+import tempfile
 from collections.abc import Iterator
+from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..errors import Issue, RlcliError, SpecError
@@ -144,6 +148,53 @@ def _failed(task: Task, exc: BaseException) -> Outcome:
     return Outcome(task, "failed", 1, error=error)
 
 
+@dataclass(frozen=True)
+class Bundle:
+    """A spec file and the files it reads, by the names the spec gives them (relative to its
+    folder): what a task needs on a node that does not share this machine's files."""
+
+    spec_name: str
+    spec: bytes
+    files: tuple[tuple[str, bytes], ...]
+
+    @classmethod
+    def of(cls, task: Task) -> Bundle:
+        path = Path(task.spec)
+        files = tuple((name, (path.parent / name).read_bytes()) for name in task.reads
+                      if not Path(name).is_absolute() and (path.parent / name).is_file())
+        return cls(path.name, path.read_bytes(), files)
+
+    def unpack(self, root: Path) -> Path:
+        """The spec and its files written under ``root``; the spec's path. The spec sits as
+        many folders deep as its names climb (``../data/P.npy``), so they stay under root."""
+        up = max((Path(name).parts.count("..") for name, _ in self.files), default=0)
+        home = root.joinpath(*(f"up{i}" for i in range(up)))
+        for name, data in ((self.spec_name, self.spec), *self.files):
+            target = home / name
+            target.parent.mkdir(parents=True, exist_ok=True)
+            target.write_bytes(data)
+        return home / self.spec_name
+
+
+def _put(ray: ModuleType, task: Task) -> Any:
+    """The task's ``Bundle`` in Ray's object store, or why its files cannot be read."""
+    try:
+        return ray.put(Bundle.of(task))
+    except OSError as exc:
+        return f"{task.spec}: its spec or a file it reads cannot be read now " \
+               f"({exc.strerror or type(exc).__name__})"
+
+
+def execute_shipped(task: Task, bundle: Bundle) -> Outcome:
+    """``runner.execute`` on a node: the task's spec and files unpacked into a temporary
+    directory, the outcome given back under the task as planned (its spec's own path)."""
+    with tempfile.TemporaryDirectory(prefix="rlcli-task-") as tmp:
+        spec = str(bundle.unpack(Path(tmp)))
+        outcome = execute(replace(task, spec=spec))
+    error = None if outcome.error is None else outcome.error.replace(spec, task.spec)
+    return replace(outcome, task=task, error=error)
+
+
 def run_on_ray(tasks: list[Task], jobs: int, on_done: OnDone, address: str | None) -> None:
     """Run the tasks on Ray, each a remote ``runner.execute`` with one CPU, handing each
     outcome to ``on_done`` as it finishes (in the order they finish).
@@ -159,13 +210,19 @@ def run_on_ray(tasks: list[Task], jobs: int, on_done: OnDone, address: str | Non
     started = _start(ray, jobs, address)
     pending: dict[Any, Task] = {}  # ObjectRef -> its task
     try:
-        remote = ray.remote(execute).options(
+        remote = ray.remote(execute_shipped).options(
             # No runtime_env for thread limits: Ray gives a 1-CPU task OMP_NUM_THREADS=1 (which
             # OpenBLAS obeys) and the workers inherit the command line's limits, while a
             # runtime_env would keep Ray from using its pre-started workers (~1.6 s a study).
             num_cpus=1, max_retries=MAX_RETRIES)
+        bundles: dict[str, Any] = {}  # spec path -> its Bundle in the object store, or why not
         for task in tasks:  # one at a time: an interrupt meanwhile cancels what was submitted
-            pending[remote.remote(task)] = task
+            if task.spec not in bundles:
+                bundles[task.spec] = _put(ray, task)
+            if isinstance(bundles[task.spec], str):  # gone since the plan was checked
+                on_done(Outcome(task, "failed", 2, error=bundles[task.spec]))
+                continue
+            pending[remote.remote(task, bundles[task.spec])] = task
         while pending:  # with a timeout: a signal's handler runs between two waits
             ready, _ = ray.wait(list(pending), num_returns=1, timeout=WAIT_S)
             for ref in ready:

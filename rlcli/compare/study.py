@@ -85,6 +85,7 @@ class Task:
     solver: str | None  # --solver / runs[i].solver, replacing the spec's algorithm
     algorithm: str  # the algorithm that runs
     key: str
+    reads: tuple[str, ...] = ()  # the files the spec reads, as it names them (``_files``)
 
 
 @dataclass(frozen=True)
@@ -228,8 +229,9 @@ def _variant(spec: str, solver: str | None, sets: list[str], distinct: list[str]
     key = hashlib.sha256(json.dumps(normalized, sort_keys=True).encode()).hexdigest()
     variant = Variant(problem, name, spec, algorithm, tuple(sets), seed_values,
                       {**(loaded.spec.expect or {}), **(expect or {})}, key)
-    tasks = tuple(Task(0, i, s, spec, tuple(sets), solver, algorithm, cache_key(loaded, s))
-                  for i, s in enumerate(seed_values))
+    reads = tuple(dict.fromkeys(_files(normalized_spec(loaded))))
+    tasks = tuple(Task(0, i, s, spec, tuple(sets), solver, algorithm, cache_key(loaded, s),
+                       reads) for i, s in enumerate(seed_values))
     return replace(variant, tasks=tasks)
 
 
@@ -260,11 +262,17 @@ def _distinct(variants: list[Variant]) -> list[Variant]:
     return out
 
 
+def normalized_spec(loaded: Loaded, seed: int | None = None) -> dict[str, Any]:
+    """The spec with every default filled in and the overrides applied (and ``seed``)."""
+    run = loaded.spec if seed is None else loaded.spec.model_copy(update={"seed": seed})
+    return run.model_dump(mode="json", warnings=False)
+
+
 def cache_key(loaded: Loaded, seed: int) -> str:
     """A hash of the normalized spec (every default filled in, overrides applied) with this
     seed, the contents of the arrays it reads, and the code that computes the result: rlcli's
     own source files and the versions of the libraries its numbers depend on."""
-    spec = loaded.spec.model_copy(update={"seed": seed}).model_dump(mode="json", warnings=False)
+    spec = normalized_spec(loaded, seed)
     files = {}
     for name in _files(spec):
         where = (loaded.directory or Path()) / name
