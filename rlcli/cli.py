@@ -530,6 +530,9 @@ def compare(
         help="--backend ray: the address of an existing Ray cluster.")] = None,
     cache: Annotated[Path | None, typer.Option(
         metavar="DIR", help="Keep each run's result here; run again only what changed.")] = None,
+    no_cache: Annotated[bool, typer.Option(
+        "--no-cache", help="Run everything, ignoring --cache (neither read nor written).")
+    ] = False,
     baseline: Annotated[Path | None, typer.Option(
         metavar="FILE", help="A comparison JSON: exit 4 on a significant regression.")] = None,
     output: Annotated[Path | None, typer.Option(
@@ -567,7 +570,8 @@ def compare(
             if not (quiet or json_) else None
         try:
             comparison = run_comparison(plan, backend=backend, jobs=jobs, address=address,
-                                        cache=cache, baseline=baseline_data, on_done=bar)
+                                        cache=None if no_cache else cache,
+                                        baseline=baseline_data, on_done=bar)
         finally:
             if bar is not None:
                 bar.stop()

@@ -669,3 +669,38 @@ def test_an_interrupt_while_the_report_is_written_loses_nothing(tmp_path: Path,
     assert "every run has finished; writing them first" in done.stderr
     data = json.loads(out.read_text())
     assert data["exit_code"] == 0 and "interrupted" not in data
+
+
+def test_the_cache_is_bounded_and_keeps_the_entries_used_last(tmp_path: Path,
+                                                               monkeypatch) -> None:
+    """Issue 19 §3: a size cap. Past CACHE_BYTES the entries written or read longest ago are
+    removed first, down to EVICT_TO of the bound."""
+    import os
+
+    from rlcli.compare import runner as runner_module
+
+    plan = study.from_arguments([Q_SPEC], ["q_learning"], [], FAST, 3)
+    cache = tmp_path / "cache"
+    session.compare(plan, jobs=1, cache=cache)
+    paths = [cache / f"{t.key}.json" for t in plan.tasks]
+    for age, path in enumerate(paths):  # task 0 used longest ago
+        os.utime(path, (1_000 + age, 1_000 + age))
+    size = max(p.stat().st_size for p in paths)
+    monkeypatch.setattr(runner_module, "CACHE_BYTES", int(2.5 * size))
+    monkeypatch.setattr(runner_module, "EVICT_TO", 0.9)  # room for 2 entries
+    store = runner_module.Cache(cache)
+    assert store.get(plan.tasks[0]) is not None  # task 0 read: now the last used
+    paths[2].unlink()
+    store.put(execute(plan.tasks[2]))  # written again: over the bound
+    assert sorted(p.name for p in cache.iterdir()) == sorted([paths[0].name, paths[2].name])
+
+
+def test_no_cache_runs_everything_and_leaves_the_cache_alone(tmp_path: Path) -> None:
+    cache = tmp_path / "cache"
+    args = ["compare", str(Q_SPEC), "--seeds", "2", "--set", "solver.episodes=300", "--quiet",
+            "--cache", str(cache)]
+    assert runner.invoke(app, args).exit_code == 0
+    kept = {p.name: p.read_bytes() for p in cache.iterdir()}
+    done = runner.invoke(app, [*args, "--no-cache", "--json"])
+    assert done.exit_code == 0 and json.loads(done.stdout)["cache"] is None
+    assert {p.name: p.read_bytes() for p in cache.iterdir()} == kept

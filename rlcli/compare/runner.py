@@ -8,12 +8,15 @@ executor, leaving the tasks that had not finished as ``interrupted``.
 
 from __future__ import annotations
 
+import contextlib
 import hashlib
 import json
+import os
 import sys
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
+from stat import S_ISREG
 
 from .. import workers
 from ..errors import Issue, RlcliError, SpecError, printable
@@ -101,6 +104,9 @@ def run_in_processes(tasks: list[Task], jobs: int, on_done: OnDone) -> None:
 
 # A cache entry holds one result; one of 60,000 episodes is ~4 MB. Past this it is not read.
 CACHE_ENTRY_BYTES = 256 << 20
+# A cache's bound: past it, the entries used longest ago are removed, down to EVICT_TO of it.
+CACHE_BYTES = 4 << 30
+EVICT_TO = 0.8
 
 
 class Cache:
@@ -110,7 +116,9 @@ class Cache:
     A cache may be shared with other jobs (a CI cache restored for a pull request), so an entry
     is trusted only as far as it checks out: a regular file of bounded size holding its own key
     and the SHA-256 of its result, both matching — anything else is a miss, and the task runs.
-    A cache is an optimization: an entry that cannot be written is a warning, not a failure."""
+    A cache is an optimization: an entry that cannot be written is a warning, not a failure.
+    It holds at most CACHE_BYTES: an entry's modification time is when it was last written or
+    read, and past the bound the oldest go first."""
 
     def __init__(self, directory: Path):
         try:
@@ -122,12 +130,26 @@ class Cache:
         self.hits = 0
         self.misses = 0
         self.unwritten = 0
+        self.size = sum(size for _, size, _ in self._entries())
+
+    def _entries(self) -> list[tuple[float, int, Path]]:
+        """(last use, bytes, path) of each entry."""
+        found = []
+        for path in self.directory.glob("*.json"):
+            with contextlib.suppress(OSError):  # removed meanwhile by another job
+                stat = path.lstat()
+                if S_ISREG(stat.st_mode):
+                    found.append((stat.st_mtime, stat.st_size, path))
+        return found
 
     def get(self, task: Task) -> Outcome | None:
-        entry = self._read(self.directory / f"{task.key}.json", task.key)
+        path = self.directory / f"{task.key}.json"
+        entry = self._read(path, task.key)
         if entry is None:
             self.misses += 1
             return None
+        with contextlib.suppress(OSError):  # used now: the last to be evicted
+            os.utime(path)
         text, converged = entry
         self.hits += 1
         return finished(task, text, converged, cached=True)
@@ -151,13 +173,30 @@ class Cache:
             return
         key = outcome.task.key
         entry = {"key": key, "sha256": _digest(outcome.result), "result": outcome.result}
+        data = json.dumps(entry).encode("utf-8")
         try:
-            atomic_write(self.directory / f"{key}.json", json.dumps(entry).encode("utf-8"))
+            atomic_write(self.directory / f"{key}.json", data)
         except (OSError, RlcliError):  # a full disk, a file size limit, a directory in the way
             self.unwritten += 1
             if self.unwritten == 1:
-                print(f"warning: --cache {printable(str(self.directory))}: a result could not be kept there; "
-                      "the comparison goes on without caching it", file=sys.stderr)
+                print(f"warning: --cache {printable(str(self.directory))}: a result could not "
+                      "be kept there; the comparison goes on without caching it",
+                      file=sys.stderr)
+            return
+        self.size += len(data)
+        if self.size > CACHE_BYTES:
+            self._evict()
+
+    def _evict(self) -> None:
+        """Remove the entries used longest ago until the cache holds EVICT_TO of its bound."""
+        entries = sorted(self._entries())
+        self.size = sum(size for _, size, _ in entries)
+        for _, size, path in entries:
+            if self.size <= EVICT_TO * CACHE_BYTES:
+                break
+            with contextlib.suppress(OSError):
+                path.unlink()
+                self.size -= size
 
 
 def _digest(text: str) -> str:
