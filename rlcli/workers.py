@@ -19,6 +19,7 @@ and ``work`` must then be a module-level function.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import multiprocessing
 import os
@@ -31,6 +32,7 @@ from typing import Any, Generic, TypeVar
 Job = TypeVar("Job")
 Done = TypeVar("Done")
 _PR_SET_PDEATHSIG = 1  # prctl(2)
+_LEAVE = None  # what an idle worker is sent to end it (a job is never None)
 
 
 @dataclass(frozen=True)
@@ -99,11 +101,13 @@ class _Worker(Generic[Done]):
             return Died(self.process.exitcode)
 
     def end(self, busy: bool) -> None:
-        """An idle worker leaves when its pipe closes; a busy one is killed (it ignores
-        SIGTERM)."""
-        self.conn.close()
+        """An idle worker is told to leave (its pipe's end is not enough: a worker forked
+        later holds a copy of it); a busy one is killed (it ignores SIGTERM)."""
         if not busy:
+            with contextlib.suppress(OSError):  # it died meanwhile
+                self.conn.send(_LEAVE)
             self.process.join(timeout=5)
+        self.conn.close()
         if self.process.is_alive():
             self.process.kill()
         self.process.join()
@@ -120,6 +124,8 @@ def _serve(conn: Any, work: Callable[[Any], Any], parent: int) -> None:
         try:
             job = conn.recv()
         except (EOFError, OSError):
+            return
+        if job is _LEAVE:
             return
         done = work(job)
         try:
