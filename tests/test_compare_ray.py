@@ -61,6 +61,7 @@ def timeless(comparison: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+@pytest.mark.slow
 def test_ray_gives_the_process_pools_bytes(ray_instance: Any) -> None:
     plan = small_plan()
     on_ray = compare(plan, backend="ray", jobs=2)

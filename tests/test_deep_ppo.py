@@ -369,6 +369,7 @@ def test_the_zoo_settings_fill_only_what_the_spec_leaves_out(tmp_path: Path) -> 
     assert len(result["learning_curve"]) == 16
 
 
+@pytest.mark.slow
 def test_seeds_in_worker_processes_train_what_one_process_trains(tmp_path: Path) -> None:
     """Several seeds run one process per core (forked before JAX is imported: the command
     line's case); the pytest process has imported JAX, so ``rlcli.solve`` here trains them one
@@ -387,6 +388,7 @@ def test_seeds_in_worker_processes_train_what_one_process_trains(tmp_path: Path)
         [r["evaluation_return"] for r in here["seeds"]["runs"]]
 
 
+@pytest.mark.slow
 def test_a_time_limit_stops_training_with_the_network_so_far(tmp_path: Path) -> None:
     """The compiled loop runs in chunks and polls the stop signal between them: a time limit
     ends the training early (exit code 3 from the command line), with the network trained so

@@ -9,11 +9,21 @@ import shutil
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
 SPECS = sorted((ROOT / "specs").glob("*.yaml"))
+# The examples that take more than 2 s each here (they train networks, or are large): marked
+# slow, so `pytest -m "not slow"` stays quick.
+SLOW_EXAMPLES = {"pendulum_sac", "pendulum_td3", "pendulum_ddpg", "pendulum_ppo",
+                 "cartpole_ppo", "cartpole_dqn", "random_large"}
+
+
+def examples(specs: list[Path]) -> list[Any]:
+    return [pytest.param(p, id=p.stem, marks=[pytest.mark.slow] if p.stem in SLOW_EXAMPLES
+                         else []) for p in specs]
 
 
 def rlcli_command() -> list[str]:
@@ -69,7 +79,7 @@ def systems_with_policies() -> list[Path]:
     return out
 
 
-@pytest.mark.parametrize("spec", SPECS, ids=[p.stem for p in SPECS])
+@pytest.mark.parametrize("spec", examples(SPECS))
 def test_shipped_example_solves(spec: Path, tmp_path: Path) -> None:
     if needs_gymnasium(spec) and gymnasium_missing():
         pytest.skip('needs the gym extra: pip install "rlcli[gym]"')
@@ -107,10 +117,8 @@ def test_shipped_system_simulates(spec: Path, tmp_path: Path) -> None:
     assert result["episodes"] == 20 and result["problem"] in spec.read_text(encoding="utf-8")
 
 
-@pytest.mark.parametrize("spec", [p for p in SPECS if p.stem in {"frozen_lake_4x4", "forest",
-                                                               "finite_horizon", "lqr_pendulum",
-                                                               "pendulum_ppo"}],
-                         ids=lambda p: p.stem)
+@pytest.mark.parametrize("spec", examples([p for p in SPECS if p.stem in {
+    "frozen_lake_4x4", "forest", "finite_horizon", "lqr_pendulum", "pendulum_ppo"}]))
 def test_human_output_of_an_example(spec: Path) -> None:
     done = subprocess.run([*rlcli_command(), "solve", str(spec)], capture_output=True, text=True,
                           timeout=120, env={**os.environ, "COLUMNS": "100"})
@@ -118,6 +126,7 @@ def test_human_output_of_an_example(spec: Path) -> None:
     assert done.stdout.strip() and "Traceback" not in done.stdout + done.stderr
 
 
+@pytest.mark.slow
 def test_the_shipped_study_compares_the_seven_tabular_learners_from_one_command(
         tmp_path: Path) -> None:
     """specs/studies/tabular_frozen_lake.yaml with a reduced budget: 7 learners × 16 seeds."""

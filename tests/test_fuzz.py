@@ -24,6 +24,7 @@ def worker(tmp_path_factory):
     w.stop()
 
 
+@pytest.mark.slow
 def test_every_shipped_spec_runs_unmutated(worker) -> None:
     """The starting points are good specs, so what the mutations break is the mutation's doing."""
     for name, data in fuzzing.CORPUS.items():
@@ -32,6 +33,7 @@ def test_every_shipped_spec_runs_unmutated(worker) -> None:
         assert verdict.outcomes == ["validate exit 0", f"{second} exit 0"], verdict.describe()
 
 
+@pytest.mark.slow
 @settings(max_examples=EXAMPLES, deadline=None, derandomize=True, database=None,
           suppress_health_check=[HealthCheck.too_slow])
 @given(spec=st.sampled_from(sorted(fuzzing.CORPUS)), rng=st.randoms(use_true_random=False))

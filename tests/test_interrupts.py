@@ -14,6 +14,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.slow  # real processes, real signals, seconds each
+
 CLI = [sys.executable, "-c", "from rlcli.cli import main; main()"]
 # Value iteration on a large deterministic random MDP (one successor: no mixing speeds the
 # bounds up) with γ close to 1: the bound shrinks by γ per sweep of milliseconds, so reaching the

@@ -63,6 +63,7 @@ def test_a_deep_learner_reports_after_each_compiled_chunk() -> None:
     assert calls[-1][3] is not None and calls[-1][3].startswith("training return ")
 
 
+@pytest.mark.slow
 def test_seeds_in_worker_processes_report_to_the_main_process(tmp_path: Path) -> None:
     """Several deep seeds train in forked workers (a fresh process, JAX not yet imported):
     their progress reaches the main process's callback through shared memory."""
