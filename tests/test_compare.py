@@ -614,7 +614,7 @@ def test_a_worker_that_dies_fails_its_task_and_is_replaced(monkeypatch: pytest.M
 
     real = runner_module.execute
 
-    def dies_on_the_second_seed(task: study.Task) -> Outcome:
+    def dies_on_the_second_seed(task: study.Trial) -> Outcome:
         if task.index == 1:
             os._exit(9)  # as the kernel's out-of-memory killer would
         return real(task)

@@ -11,6 +11,8 @@ from typing import Any
 import numpy as np
 import pytest
 
+from rlcli.schedules import LinearSchedule
+
 pytest.importorskip("jax")
 
 from learning import passing, required, seed_runs
@@ -104,10 +106,12 @@ def test_tuned_defaults_fill_only_what_the_spec_leaves_out() -> None:
         (500_000, 10, 1, 500, 10_000, 10_000)
     assert (filled.double, filled.loss, filled.max_grad_norm) == (False, "squared", None)
     assert filled.network.hidden == [120, 84] and filled.network.activation == "relu"
-    assert filled.learning_rate == {"kind": "linear", "start": 2.5e-4, "end": 0.0}
+    # validated as the spec's own settings are (before, the table's dict went in unchecked)
+    lr = filled.learning_rate
+    assert (lr.kind, lr.start, lr.end) == ("linear", 2.5e-4, 0.0)
     # the Zoo's acrobot entry
     acrobot = tuned(config, dqn.TUNED, "acrobot")
-    assert (acrobot.learning_rate, acrobot.train_frequency, acrobot.gradient_steps) == \
+    assert (acrobot.learning_rate.value, acrobot.train_frequency, acrobot.gradient_steps) == \
         (6.3e-4, 4, 4)
     assert acrobot.network.hidden == [256, 256]
     # the Zoo's cart-pole entry stays on record (not a default)
@@ -119,7 +123,7 @@ def test_tuned_defaults_fill_only_what_the_spec_leaves_out() -> None:
 def test_learning_rate_schedules() -> None:
     # linear to 0 over 4 updates: α_j = α₀(1 − j/4)
     np.testing.assert_allclose(
-        compiled.step_sizes({"kind": "linear", "start": 1.0, "end": 0.0}, 4),
+        compiled.step_sizes(LinearSchedule(kind="linear", start=1.0, end=0.0), 4),
         [1.0, 0.75, 0.5, 0.25])
     np.testing.assert_allclose(compiled.step_sizes(0.5, 3), [0.5, 0.5, 0.5])
     config = dqn.Config(algorithm="dqn", learning_rate=2e-3)  # a number: a constant schedule

@@ -16,7 +16,7 @@ from learning import passing, required, seed_runs
 from rlcli.problems.pendulum import PendulumProblem, build
 from rlcli.solvers.deep import ddpg, runtime, td3
 from rlcli.solvers.deep.deterministic import (
-    Variant,
+    DeterministicVariant,
     make_agent,
     smoothed_target,
     target_action,
@@ -27,7 +27,7 @@ from rlcli.solvers.deep.replay import Replay
 SPECS = Path(__file__).resolve().parent.parent / "specs"
 JAX_MODULES = runtime.modules("td3")
 JAX, JNP, _ = JAX_MODULES
-TD3 = Variant(critics=2, policy_delay=2, target_noise=0.2, target_noise_clip=0.5)
+TD3 = DeterministicVariant(critics=2, policy_delay=2, target_noise=0.2, target_noise_clip=0.5)
 
 
 def test_target_policy_smoothing_clips_the_noise_then_the_action() -> None:
@@ -37,7 +37,7 @@ def test_target_policy_smoothing_clips_the_noise_then_the_action() -> None:
     xi = JNP.asarray([[1.0], [5.0], [-4.0], [1.0], [-4.0]], JNP.float32)
     got = np.asarray(target_action(JNP, mu, xi, TD3), float)[:, 0]
     np.testing.assert_allclose(got, [0.3, 0.8, -0.7, 1.0, -1.0], atol=1e-6)
-    none = Variant(critics=1, policy_delay=1, target_noise=0.0, target_noise_clip=0.0)
+    none = DeterministicVariant(critics=1, policy_delay=1, target_noise=0.0, target_noise_clip=0.0)
     np.testing.assert_allclose(np.asarray(target_action(JNP, mu, xi, none)), np.asarray(mu))
 
 
@@ -54,7 +54,7 @@ def test_td3_target_is_the_min_of_the_twin_target_critics() -> None:
     np.testing.assert_allclose(y1, [3.7, 3.6, -1.0], atol=1e-6)
 
 
-def agent_and_batch(variant: Variant, config: td3.Config | ddpg.Config):
+def agent_and_batch(variant: DeterministicVariant, config: td3.Config | ddpg.Config):
     env = Environment(build(PendulumProblem(kind="pendulum")), JNP)
     agent = make_agent(env, config, np.random.default_rng(0), JAX_MODULES, variant)
     rng = np.random.default_rng(1)

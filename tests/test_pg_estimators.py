@@ -30,7 +30,7 @@ from rlcli.solvers.gradient import driver, exact, off_policy_pg, ppo, reinforce
 from rlcli.solvers.gradient.critics import QuadraticCritic, TableCritic
 from rlcli.solvers.gradient.driver import Agent, Context
 from rlcli.solvers.gradient.optimizers import Ascent
-from rlcli.solvers.gradient.policies import LinearGaussian, Softmax
+from rlcli.solvers.gradient.policies import LinearGaussian, SoftmaxPolicy
 from rlcli.solvers.gradient.rollouts import Batch, collect, gae, reward_to_go
 
 FD_STEP = 1e-5
@@ -183,7 +183,7 @@ def test_softmax_exact_gradient_is_the_derivative_of_the_exact_objective(spec: A
     solve, independent of the policy-gradient theorem used for ∇J), at a random θ, τ = 0.7."""
     model = build_model(load(spec))
     assert isinstance(model, FiniteMDP)
-    policy = Softmax(model.available.T.copy(), 0.7)
+    policy = SoftmaxPolicy(model.available.T.copy(), 0.7)
     theta = np.random.default_rng(0).normal(size=policy.size)
     got = exact.softmax_objective(model, policy, theta).gradient
     ref = fd(lambda t: exact.softmax_objective(model, policy, t).objective, theta)
@@ -458,7 +458,7 @@ def _ppo(problem: dict[str, Any], extra: dict[str, Any], seed: int
               "learning_rate": 1e-3, "entropy_coef": 0.0, "clip": 0.2, **extra}
     ctx, theta = context(problem, solver)
     rng = np.random.default_rng(seed)
-    theta = theta + 0.5 * rng.normal(size=theta.shape) if isinstance(ctx.policy, Softmax) \
+    theta = theta + 0.5 * rng.normal(size=theta.shape) if isinstance(ctx.policy, SoftmaxPolicy) \
         else theta
     agent = Agent(rng, theta, ctx.new_optimizer())
     ppo.setup(ctx, agent)
@@ -550,12 +550,12 @@ def test_ppo_clipped_samples_contribute_nothing() -> None:
 # --- 5. score functions and entropies ----------------------------------------------------------
 
 
-def _softmax_case() -> tuple[Softmax, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+def _softmax_case() -> tuple[SoftmaxPolicy, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     rng = np.random.default_rng(21)
     available = rng.random((5, 4)) < 0.7
     available[np.arange(5), rng.integers(0, 4, 5)] = True
     available[4] = False  # a terminal state: no input
-    policy = Softmax(available, temperature=0.7)
+    policy = SoftmaxPolicy(available, temperature=0.7)
     theta = rng.normal(size=policy.size) * 2
     x = rng.integers(0, 4, 40)
     u = np.array([rng.choice(np.flatnonzero(available[s])) for s in x])
@@ -592,7 +592,7 @@ def test_entropy_gradient_is_the_derivative_of_entropy(case: Any) -> None:
     """Reference: central differences of Σ_i w_i H(π_θ(· | x_i)) from entropy (softmax rows
     including a terminal one; for the Gaussian H depends on ln σ only, 0 in K)."""
     policy, theta, x, _, w = case()
-    if isinstance(policy, Softmax):
+    if isinstance(policy, SoftmaxPolicy):
         x = np.concatenate([x, [4]])  # the terminal row: H = 0, no gradient
         w = np.concatenate([w, [1.0]])
     got = policy.entropy_gradient(theta, x, w)

@@ -33,7 +33,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..errors import Issue, RlcliError, SpecError
 from .runner import OnDone, Outcome, execute
-from .study import Task
+from .study import Trial
 
 if TYPE_CHECKING:
     from types import ModuleType
@@ -135,7 +135,7 @@ def _first_line(exc: BaseException) -> str:
                 type(exc).__name__)
 
 
-def _failed(task: Task, exc: BaseException) -> Outcome:
+def _failed(task: Trial, exc: BaseException) -> Outcome:
     """A task Ray could not finish — its worker crashed or was killed (out of memory), its node
     was lost, it was cancelled — is failed, as a dead worker's task of the process pool is, not
     a lost comparison. (``execute`` never raises for a solve's own errors; a ``RayTaskError``
@@ -158,7 +158,7 @@ class Bundle:
     files: tuple[tuple[str, bytes], ...]
 
     @classmethod
-    def of(cls, task: Task) -> Bundle:
+    def of(cls, task: Trial) -> Bundle:
         path = Path(task.spec)
         files = tuple((name, (path.parent / name).read_bytes()) for name in task.reads
                       if not Path(name).is_absolute() and (path.parent / name).is_file())
@@ -176,7 +176,7 @@ class Bundle:
         return home / self.spec_name
 
 
-def _put(ray: ModuleType, task: Task) -> Any:
+def _put(ray: ModuleType, task: Trial) -> Any:
     """The task's ``Bundle`` in Ray's object store, or why its files cannot be read."""
     try:
         return ray.put(Bundle.of(task))
@@ -185,7 +185,7 @@ def _put(ray: ModuleType, task: Task) -> Any:
                f"({exc.strerror or type(exc).__name__})"
 
 
-def execute_shipped(task: Task, bundle: Bundle) -> Outcome:
+def execute_shipped(task: Trial, bundle: Bundle) -> Outcome:
     """``runner.execute`` on a node: the task's spec and files unpacked into a temporary
     directory, the outcome given back under the task as planned (its spec's own path)."""
     with tempfile.TemporaryDirectory(prefix="rlcli-task-") as tmp:
@@ -195,7 +195,7 @@ def execute_shipped(task: Task, bundle: Bundle) -> Outcome:
     return replace(outcome, task=task, error=error)
 
 
-def run_on_ray(tasks: list[Task], jobs: int, on_done: OnDone, address: str | None) -> None:
+def run_on_ray(tasks: list[Trial], jobs: int, on_done: OnDone, address: str | None) -> None:
     """Run the tasks on Ray, each a remote ``runner.execute`` with one CPU, handing each
     outcome to ``on_done`` as it finishes (in the order they finish).
 
@@ -208,7 +208,7 @@ def run_on_ray(tasks: list[Task], jobs: int, on_done: OnDone, address: str | Non
         return
     ray = _import_ray()
     started = _start(ray, jobs, address)
-    pending: dict[Any, Task] = {}  # ObjectRef -> its task
+    pending: dict[Any, Trial] = {}  # ObjectRef -> its task
     try:
         remote = ray.remote(execute_shipped).options(
             # No runtime_env for thread limits: Ray gives a 1-CPU task OMP_NUM_THREADS=1 (which

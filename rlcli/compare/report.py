@@ -72,7 +72,7 @@ class Aggregate:
 
 
 @dataclass(frozen=True)
-class Improvement:
+class ProbabilityOfImprovement:
     """P(X better than Y) on one measure: P(X > Y) + ½P(X = Y) over pairs of seeds ('better'
     is lower for the measures where lower is better), with its bootstrap 95% CI."""
 
@@ -114,7 +114,7 @@ class Comparison:
     metrics: tuple[str, ...]
     primary: Mapping[str, str | None]  # problem -> the measure its runs are ranked by
     aggregates: Mapping[tuple[int, str], Aggregate]
-    improvements: tuple[Improvement, ...]
+    improvements: tuple[ProbabilityOfImprovement, ...]
     overall: tuple[dict[str, Any], ...]
     curves: Mapping[int, Curve]
     verdicts: tuple[Verdict, ...]
@@ -339,7 +339,7 @@ def _aggregates(plan: Plan, measured: tuple[tuple[dict[str, float], ...], ...],
 
 def _improvements(plan: Plan, measured: tuple[tuple[dict[str, float], ...], ...],
                   primary: Mapping[str, str | None], rng: np.random.Generator
-                  ) -> list[Improvement]:
+                  ) -> list[ProbabilityOfImprovement]:
     """For each problem, each pair of its variants, on the measures asked for (else the
     problem's ranking measure)."""
     out = []
@@ -353,8 +353,8 @@ def _improvements(plan: Plan, measured: tuple[tuple[dict[str, float], ...], ...]
                     continue
                 p = stats.probability_of_improvement(x, y)
                 ci = stats.improvement_interval(x, y, rng) if min(x.size, y.size) > 1 else None
-                out.append(Improvement(problem, m, plan.variants[a].id, plan.variants[b].id,
-                                       float(p), ci))
+                out.append(ProbabilityOfImprovement(problem, m, plan.variants[a].id,
+                                                    plan.variants[b].id, float(p), ci))
     return out
 
 

@@ -23,7 +23,7 @@ from ..errors import Issue, RlcliError, SpecError, printable
 from ..files import Unreadable, read_json
 from ..result import atomic_write
 from ..workers import Died
-from .study import Task
+from .study import Trial
 
 OnDone = Callable[["Outcome"], None]
 
@@ -33,7 +33,7 @@ class Outcome:
     """What became of a task: ``ok`` (its result JSON), ``failed`` (the error, with the exit
     code ``rlcli solve`` would give) or ``interrupted`` (not finished)."""
 
-    task: Task
+    task: Trial
     status: str
     exit_code: int
     result: str | None = None
@@ -49,7 +49,7 @@ class Outcome:
 _WARM: set[str] = set()
 
 
-def execute(task: Task) -> Outcome:
+def execute(task: Trial) -> Outcome:
     """Solve one task (in whatever process runs it); never raises for rlcli's errors."""
     outcome = _attempt(task)
     if outcome.status == "ok" and task.algorithm not in _WARM:
@@ -63,7 +63,7 @@ def _trained_a_network(outcome: Outcome) -> bool:
     return outcome.result is not None and "network" in json.loads(outcome.result)
 
 
-def _attempt(task: Task) -> Outcome:
+def _attempt(task: Trial) -> Outcome:
     from ..api import solve
 
     try:
@@ -78,18 +78,18 @@ def _attempt(task: Task) -> Outcome:
     return finished(task, result.to_json(), result.converged)
 
 
-def finished(task: Task, result: str, converged: bool, *, cached: bool = False) -> Outcome:
+def finished(task: Trial, result: str, converged: bool, *, cached: bool = False) -> Outcome:
     """A task that solved: exit code 0, or 3 where the solver did not meet its criterion (as
     ``rlcli solve`` gives)."""
     return Outcome(task, "ok", 0 if converged else 3, result, cached=cached)
 
 
-def run_sequentially(tasks: list[Task], on_done: OnDone) -> None:
+def run_sequentially(tasks: list[Trial], on_done: OnDone) -> None:
     for task in tasks:
         on_done(execute(task))
 
 
-def run_in_processes(tasks: list[Task], jobs: int, on_done: OnDone) -> None:
+def run_in_processes(tasks: list[Trial], jobs: int, on_done: OnDone) -> None:
     """``jobs`` worker processes (``rlcli.workers``), each fed one task at a time. A worker
     that dies fails its task, not the others', and is replaced; on an interrupt every worker
     is stopped at once and what finished is kept."""
@@ -142,7 +142,7 @@ class Cache:
                     found.append((stat.st_mtime, stat.st_size, path))
         return found
 
-    def get(self, task: Task) -> Outcome | None:
+    def get(self, task: Trial) -> Outcome | None:
         path = self.directory / f"{task.key}.json"
         entry = self._read(path, task.key)
         if entry is None:
@@ -203,7 +203,7 @@ def _digest(text: str) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
-def split_cached(tasks: Iterable[Task], cache: Cache | None) -> tuple[list[Outcome], list[Task]]:
+def split_cached(tasks: Iterable[Trial], cache: Cache | None) -> tuple[list[Outcome], list[Trial]]:
     """(outcomes found in the cache, tasks still to run)."""
     if cache is None:
         return [], list(tasks)

@@ -18,12 +18,12 @@ from .runner import (
     run_sequentially,
     split_cached,
 )
-from .study import Plan, Task
+from .study import Plan, Trial
 
 BACKENDS = ("process", "ray")
 
 
-def run(tasks: list[Task], *, backend: str, jobs: int, on_done: OnDone,
+def run(tasks: list[Trial], *, backend: str, jobs: int, on_done: OnDone,
         address: str | None = None) -> None:
     """Run the tasks on the backend; ``on_done`` sees each outcome as it arrives."""
     if backend == "ray":

@@ -3,7 +3,7 @@
 A comparison comes from the command line (``rlcli compare SPEC... --solver A,B --grid K=V1,V2``)
 or from a comparison file (``runs:``, ``seeds``, ``metrics``, ``expect``, validated like a spec,
 with located errors). Either way every variant is loaded and checked here, before anything runs,
-so bad input costs nothing (exit 2); each (variant, seed) becomes a ``Task`` — an ordinary
+so bad input costs nothing (exit 2); each (variant, seed) becomes a ``Trial`` — an ordinary
 ``rlcli.solve`` of the spec with a seed — that any executor can run.
 """
 
@@ -73,7 +73,7 @@ class Study(Strict):
 
 
 @dataclass(frozen=True)
-class Task:
+class Trial:
     """One solve: variant ``run``'s ``index``-th seed. Plain data, so it pickles to a worker
     process or a Ray task; ``key`` names its result in a cache."""
 
@@ -100,7 +100,7 @@ class Variant:
     seeds: tuple[int, ...]
     expect: Expect = field(default_factory=dict)
     problem_key: str = ""  # a hash of the normalized problem: the same problem, the same table
-    tasks: tuple[Task, ...] = ()
+    tasks: tuple[Trial, ...] = ()
 
     @property
     def id(self) -> str:
@@ -116,7 +116,7 @@ class Plan:
     source: str  # the comparison file, or "command line"
 
     @property
-    def tasks(self) -> list[Task]:
+    def tasks(self) -> list[Trial]:
         return [t for v in self.variants for t in v.tasks]
 
 
@@ -230,7 +230,7 @@ def _variant(spec: str, solver: str | None, sets: list[str], distinct: list[str]
     variant = Variant(problem, name, spec, algorithm, tuple(sets), seed_values,
                       {**(loaded.spec.expect or {}), **(expect or {})}, key)
     reads = tuple(dict.fromkeys(_files(normalized_spec(loaded))))
-    tasks = tuple(Task(0, i, s, spec, tuple(sets), solver, algorithm, cache_key(loaded, s),
+    tasks = tuple(Trial(0, i, s, spec, tuple(sets), solver, algorithm, cache_key(loaded, s),
                        reads) for i, s in enumerate(seed_values))
     return replace(variant, tasks=tasks)
 

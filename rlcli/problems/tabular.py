@@ -36,8 +36,8 @@ RewardsOrFile = Annotated[
 ]
 
 
-class Outcome(Strict):
-    """One outcome of the dynamic function p(x', r | x, u), (3.12)."""
+class OutcomeEntry(Strict):
+    """One entry of `outcomes:`: an outcome of the dynamic function p(x', r | x, u), (3.12)."""
 
     state: Name
     action: Name
@@ -65,7 +65,7 @@ class TabularProblem(FiniteProblem):
         description="One row-stochastic |X|×|X| matrix per action, in `states` order; or "
         "{file: P.npy | P.npz | P.csv} beside the spec.",
     )
-    outcomes: list[Outcome] | None = Field(
+    outcomes: list[OutcomeEntry] | None = Field(
         None, description="p(x', r | x, u) as a list of outcomes."
     )
     rewards: RewardsOrFile = Field(

@@ -147,14 +147,10 @@ def polyak(jax: Any, tau: float, online: Any, target: Any) -> Any:
 
 
 def step_sizes(rate: Any, updates: int) -> np.ndarray:
-    """α at each of a run's ``updates``: a schedule over them (a number is a constant; a tuned
-    table's dict is a linear or exponential schedule)."""
+    """α at each of a run's ``updates``: a schedule over them (a number is a constant)."""
     from ... import schedules
 
     count = max(updates, 1)
-    if isinstance(rate, dict):
-        rate = (schedules.LinearSchedule.model_validate(rate) if rate.get("kind") == "linear"
-                else schedules.ExponentialSchedule.model_validate(rate))
     if isinstance(rate, int | float):
         return np.full(count, float(rate), np.float32)
     return np.array([schedules.value(rate, k, updates) for k in range(count)], np.float32)

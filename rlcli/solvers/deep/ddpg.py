@@ -20,13 +20,13 @@ from typing import Any, Literal
 import numpy as np
 
 from . import compiled
-from .deterministic import DeterministicConfig, Variant
+from .deterministic import DeterministicConfig, DeterministicVariant
 from .deterministic import train as train_deterministic
 from .driver import DeepAlgorithm, Trained, deep_learner
 from .environment import AnyEnvironment
 from .td3 import TUNED as TD3_TUNED
 
-VARIANT = Variant(critics=1, policy_delay=1, target_noise=0.0, target_noise_clip=0.0)
+VARIANT = DeterministicVariant(critics=1, policy_delay=1, target_noise=0.0, target_noise_clip=0.0)
 
 
 class Config(DeterministicConfig):

@@ -36,7 +36,7 @@ from . import compiled
 from .compiled import polyak
 from .driver import Trained
 from .environment import AnyEnvironment
-from .offpolicy import Agent, OffPolicyConfig, critic_input, run
+from .offpolicy import OffPolicyAgent, OffPolicyConfig, critic_input, run
 from .settings import Network, Positive
 
 ACTOR_GAIN = 0.01  # the actor's output layer starts near μ = 0
@@ -56,8 +56,8 @@ class DeterministicConfig(OffPolicyConfig):
 
 
 @dataclass(frozen=True)
-class Variant:
-    """What makes the kernel TD3 or DDPG."""
+class DeterministicVariant:
+    """What makes the deterministic actor-critic kernel TD3 or DDPG."""
 
     critics: int
     policy_delay: int
@@ -73,7 +73,7 @@ def smoothed_target(jnp: Any, reward: Any, terminated: Any, q_next: list[Any], g
     return reward + gamma * (1.0 - terminated.astype(jnp.float32)) * low
 
 
-def target_action(jnp: Any, mu_next: Any, xi: Any, variant: Variant) -> Any:
+def target_action(jnp: Any, mu_next: Any, xi: Any, variant: DeterministicVariant) -> Any:
     """ã' = clip(μ'(x') + clip(σ_target ξ, −c, c), −1, 1) for standard normal ξ."""
     noise = jnp.clip(variant.target_noise * xi, -variant.target_noise_clip,
                      variant.target_noise_clip)
@@ -81,7 +81,7 @@ def target_action(jnp: Any, mu_next: Any, xi: Any, variant: Variant) -> Any:
 
 
 def make_agent(env: AnyEnvironment, config: DeterministicConfig, rng: np.random.Generator,
-               jax_modules: Any, variant: Variant) -> Agent:
+               jax_modules: Any, variant: DeterministicVariant) -> OffPolicyAgent:
     jax, jnp, optax = jax_modules
     lax = jax.lax
     m, f = env.n_inputs, env.n_features
@@ -139,9 +139,9 @@ def make_agent(env: AnyEnvironment, config: DeterministicConfig, rng: np.random.
                                   lambda s: (s, jnp.float32(jnp.nan)), s)
         return s, {"q_loss": q_loss, "actor_loss": pi_loss}
 
-    return Agent(state, act, update, lambda s: s["actor"], ("q_loss", "actor_loss"))
+    return OffPolicyAgent(state, act, update, lambda s: s["actor"], ("q_loss", "actor_loss"))
 
 
 def train(env: AnyEnvironment, config: DeterministicConfig, rng: np.random.Generator,
-          rt: compiled.Runtime, variant: Variant) -> Trained:
+          rt: compiled.Runtime, variant: DeterministicVariant) -> Trained:
     return run(env, config, rng, rt, make_agent(env, config, rng, rt[:3], variant))[0]

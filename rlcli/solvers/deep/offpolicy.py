@@ -8,7 +8,7 @@ Actions live in the learner's normalized box [−1, 1]^m (the replay and the cri
 there); the system receives centre + half-width · a, which is the ``tanh`` head of
 ``rlcli.networks.NetworkPolicy``: the learner's actor outputs z and a = tanh(z).
 
-An ``Agent`` gives the learner's part: its initial state (numpy-initialized weights, optimizer
+An ``OffPolicyAgent`` gives the learner's part: its initial state (numpy-initialized weights, optimizer
 states, as a pytree), its exploring action, one update on a batch, and the deterministic
 actor's output layers. An update's losses are NaN where not computed (TD3's delayed actor), and
 each logging point reports the mean of each over the updates that computed it.
@@ -26,10 +26,9 @@ from pydantic import Field
 from . import compiled, replay
 from .driver import Trained
 from .environment import AnyEnvironment
-from .settings import MAX_DEEP_STEPS, DeepConfig, Fraction, Network
+from .settings import MAX_DEEP_STEPS, DeepConfig, Fraction, Network, Size
 
 Steps = Annotated[int, Field(ge=0, le=MAX_DEEP_STEPS, strict=True)]
-Count = Annotated[int, Field(ge=1, le=10**6, strict=True)]
 
 
 class OffPolicyConfig(DeepConfig):
@@ -37,16 +36,16 @@ class OffPolicyConfig(DeepConfig):
 
     network: Network = Field(Network(hidden=[256, 256], activation="relu"),
                              description="The actor's and each critic's hidden layers.")
-    buffer_size: Count = Field(1_000_000, description="Transitions the replay ring holds.")
-    batch_size: Count = Field(256, description="Transitions per update.")
+    buffer_size: Size = Field(1_000_000, description="Transitions the replay ring holds.")
+    batch_size: Size = Field(256, description="Transitions per update.")
     learning_starts: Steps = Field(
         100, description="Environment steps of uniformly random actions before the first "
                          "update.")
     tau: Fraction = Field(0.005, description="Polyak step of the target networks: "
                           "θ' ← τθ + (1 − τ)θ' after each (critic) update.")
-    train_frequency: Count = Field(
+    train_frequency: Size = Field(
         1, description="Environment steps (of all envs at once) between training rounds.")
-    gradient_steps: Count = Field(1, description="Updates per training round.")
+    gradient_steps: Size = Field(1, description="Updates per training round.")
     envs: Annotated[int, Field(ge=1, le=4096, strict=True)] = Field(
         1, description="Parallel environments.")
 
@@ -56,7 +55,7 @@ def critic_input(jnp: Any, obs: Any, action: Any) -> Any:
 
 
 @dataclass(frozen=True)
-class Agent:
+class OffPolicyAgent:
     """The learner inside the loop.
 
     ``state``: the learner's initial pytree. ``act(state, obs, key) -> a`` (b, m) in [−1, 1],
@@ -79,7 +78,7 @@ def schedule(steps: int, envs: int) -> tuple[int, int]:
 
 
 def run(env: AnyEnvironment, config: OffPolicyConfig, rng: np.random.Generator,
-        rt: compiled.Runtime, agent: Agent) -> tuple[Trained, Any]:
+        rt: compiled.Runtime, agent: OffPolicyAgent) -> tuple[Trained, Any]:
     """One seed's training (module docstring), and the learner's final state."""
     jax, jnp = rt.jax, rt.jnp
     lax = jax.lax

@@ -47,9 +47,7 @@ from ...spec import Real, Strict
 from . import compiled
 from .driver import DeepAlgorithm, Trained
 from .environment import AnyEnvironment
-from .settings import Network
-
-Count = Annotated[int, Field(ge=1, le=100_000, strict=True)]
+from .settings import Network, Size
 
 
 class NetworkKeys(Strict):
@@ -58,9 +56,9 @@ class NetworkKeys(Strict):
     network: Network | None = Field(
         None, description="Network policies (continuous systems): the actor's and the "
                           "critic's hidden layers; default {hidden: [64, 64], activation: tanh}.")
-    envs: Count | None = Field(
+    envs: Size | None = Field(
         None, description="Network policies: parallel environments (default 8).")
-    rollout_steps: Count | None = Field(
+    rollout_steps: Size | None = Field(
         None, description="Network policies: steps each environment runs per update "
                           "(default 128).")
     value_coef: Annotated[Real, Field(ge=0.0)] | None = Field(
@@ -72,7 +70,7 @@ class NetworkKeys(Strict):
     discount: Annotated[Real, Field(gt=0.0, le=1.0)] | None = Field(
         None, description="Network policies: γ the learner trains with (default the "
                           "problem's); the policy is scored with the problem's γ.")
-    evaluation_episodes: Count | None = Field(
+    evaluation_episodes: Size | None = Field(
         None, description="Network policies: episodes of the trained policy on the system, "
                           "the same for every seed and solver (default 100).")
 

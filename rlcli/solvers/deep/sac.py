@@ -51,7 +51,7 @@ from . import compiled
 from .compiled import polyak
 from .driver import DeepAlgorithm, Trained, deep_learner
 from .environment import AnyEnvironment
-from .offpolicy import Agent, OffPolicyConfig, critic_input, run
+from .offpolicy import OffPolicyAgent, OffPolicyConfig, critic_input, run
 from .settings import Positive
 
 LOG_STD_MIN, LOG_STD_MAX = -20.0, 2.0  # Stable-Baselines3's clip of the actor's log σ
@@ -118,7 +118,7 @@ def actor_outputs(jnp: Any, layers: Any, obs: Any, m: int, activation: str) -> t
 
 
 def make_agent(env: AnyEnvironment, config: Config, rng: np.random.Generator,
-               jax_modules: Any) -> Agent:
+               jax_modules: Any) -> OffPolicyAgent:
     jax, jnp, optax = jax_modules
     m, f = env.n_inputs, env.n_features
     hidden, activation = list(config.network.hidden), config.network.activation
@@ -188,7 +188,7 @@ def make_agent(env: AnyEnvironment, config: Config, rng: np.random.Generator,
         *body, (w, b) = state["actor"]
         return [*body, (w[:, :m], b[:m])]
 
-    return Agent(state, act, update, deterministic,
+    return OffPolicyAgent(state, act, update, deterministic,
                  ("q_loss", "actor_loss", "ent_coef_loss", "ent_coef", "entropy"))
 
 

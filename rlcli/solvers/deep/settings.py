@@ -19,7 +19,9 @@ from ..base import MAX_SEEDS, Anytime
 
 Positive = Annotated[Real, Field(gt=0.0)]
 Fraction = Annotated[Real, Field(gt=0.0, le=1.0)]
-Count = Annotated[int, Field(ge=1, le=10**6, strict=True)]
+# A count the deep learners allocate memory for (replay buffers, batches, environments,
+# evaluation episodes): bounded, where ``spec.Count`` is not.
+Size = Annotated[int, Field(ge=1, le=10**6, strict=True)]
 MAX_DEEP_STEPS = 10**8
 
 
@@ -47,7 +49,7 @@ class DeepConfig(Anytime):
                           "with the problem's γ.")
     max_grad_norm: Positive | None = Field(
         None, description="Clip each update's gradient to this global norm.")
-    evaluation_episodes: Count = Field(
+    evaluation_episodes: Size = Field(
         EVALUATION_EPISODES, description="Episodes of the trained policy (its deterministic "
         "action) on the system, the same episodes for every seed and every solver.")
 
@@ -60,11 +62,11 @@ GYMNASIUM_TWINS = {"CartPole-v1": "cartpole", "Pendulum-v1": "pendulum",
 def tuned(config: Any, table: dict[str, dict[str, Any]], model: Any) -> Any:
     """``config`` with the Zoo's values for the model's kind (a Gymnasium environment's: its
     built-in twin's) — else the table's ``*`` entry, the algorithm's own defaults — where the
-    spec gave none."""
+    spec gave none. The settings are validated again as a whole, as the spec's are: a tuned
+    value meets the same bounds and checks as one written in the spec."""
     kind = model if isinstance(model, str) else GYMNASIUM_TWINS.get(getattr(model, "id", ""),
                                                                     model.kind)
     entry = table.get(kind, table.get("*", {}))
-    values = {k: v for k, v in entry.items() if k not in config.model_fields_set}
-    if "network" in values and isinstance(values["network"], dict):
-        values["network"] = Network(**values["network"])
-    return config.model_copy(update=values)
+    given = config.model_dump(exclude_unset=True)
+    values = {k: v for k, v in entry.items() if k not in given}
+    return type(config).model_validate({**given, **values}) if values else config

@@ -21,7 +21,7 @@ import numpy as np
 from pydantic import Field
 
 from . import compiled
-from .deterministic import DeterministicConfig, Noise, Variant
+from .deterministic import DeterministicConfig, DeterministicVariant, Noise
 from .deterministic import train as train_deterministic
 from .driver import DeepAlgorithm, Trained, deep_learner
 from .environment import AnyEnvironment
@@ -54,7 +54,7 @@ TUNED: dict[str, dict[str, Any]] = {
 
 def train(env: AnyEnvironment, config: Config, rng: np.random.Generator,
           rt: compiled.Runtime) -> Trained:
-    variant = Variant(critics=2, policy_delay=config.policy_delay,
+    variant = DeterministicVariant(critics=2, policy_delay=config.policy_delay,
                       target_noise=float(config.target_policy_noise),
                       target_noise_clip=float(config.target_noise_clip))
     return train_deterministic(env, config, rng, rt, variant)

@@ -38,7 +38,7 @@ from ..kernels import Bellman, greedy, stopped_by
 from . import exact as exact_
 from .critics import Critic, QuadraticCritic, TableCritic
 from .optimizers import Ascent
-from .policies import LinearGaussian, Policy, Softmax
+from .policies import LinearGaussian, Policy, SoftmaxPolicy
 from .rollouts import Act, Batch, collect
 from .settings import Adam, GaussianActor, GradientConfig, LinearActor, Natural, SoftmaxActor
 
@@ -283,7 +283,7 @@ def _policy(model: Model, config: GradientConfig,
     _ensure_kind(model, config, actor)
     if isinstance(model, FiniteMDP):
         assert isinstance(actor, SoftmaxActor)
-        soft = Softmax(model.available.T.copy(), actor.temperature)
+        soft = SoftmaxPolicy(model.available.T.copy(), actor.temperature)
         theta0 = _initial_theta(model, actor, directory)
         return soft, theta0, lambda th: exact_.softmax_objective(model, soft, th)
     assert isinstance(model, LQModel) and isinstance(actor, GaussianActor | LinearActor)
@@ -539,7 +539,7 @@ def _learning_curve(agents: list[Agent]) -> list[dict[str, Any]]:
 def _finite(ctx: Context, agents: list[Agent], curve: list[dict[str, Any]], budget: str,
             common: dict[str, Any], optimum: Optimum) -> Solution:
     model = ctx.model
-    assert isinstance(model, FiniteMDP) and isinstance(ctx.policy, Softmax)
+    assert isinstance(model, FiniteMDP) and isinstance(ctx.policy, SoftmaxPolicy)
     ref = optimum.finite
     assert ref is not None
     optimal = float(model.initial @ ref.values)
@@ -583,7 +583,7 @@ def _seed_table(agents: list[Agent], scored: list[dict[str, Any]],
             "runs": runs}
 
 
-def _score_softmax(model: FiniteMDP, policy: Softmax, theta: np.ndarray,
+def _score_softmax(model: FiniteMDP, policy: SoftmaxPolicy, theta: np.ndarray,
                    ref: measures.Reference) -> dict[str, Any]:
     """π_θ and its greedy version, valued exactly against V*."""
     pi = policy.table(theta)

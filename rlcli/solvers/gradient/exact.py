@@ -30,7 +30,7 @@ from ...errors import SolverError
 from ...models import CSR, FiniteMDP, LQModel
 from ..evaluation import second_moments
 from ..kernels import Bellman, solve_linear
-from .policies import LinearGaussian, Softmax
+from .policies import LinearGaussian, SoftmaxPolicy
 
 
 @dataclass(frozen=True)
@@ -41,7 +41,7 @@ class Exact:
     gradient: np.ndarray | None
 
 
-def softmax_objective(model: FiniteMDP, policy: Softmax, theta: np.ndarray) -> Exact:
+def softmax_objective(model: FiniteMDP, policy: SoftmaxPolicy, theta: np.ndarray) -> Exact:
     pi = policy.table(theta)
     B = Bellman(model)
     P_pi, r_pi = B.stochastic_system(pi)

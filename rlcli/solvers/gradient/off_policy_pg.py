@@ -33,7 +33,7 @@ from ...spec import FinitePolicy, Matrix, Real, Strict, Vector
 from ..base import FINITE, LQ
 from .driver import Agent, Algorithm, Context, Improvement, gradient_learner, read_gain, read_std
 from .estimators import Baseline, baseline_values, learn_baseline, score_gradient
-from .policies import LinearGaussian, Softmax
+from .policies import LinearGaussian, SoftmaxPolicy
 from .rollouts import Act, Batch
 from .settings import CriticRate, GradientConfig, Positive
 
@@ -136,7 +136,7 @@ def act(ctx: Context, agent: Agent) -> Act:
     config: Config = ctx.config  # type: ignore[assignment]
     behavior = _behavior(ctx.model, config)
     policy = ctx.policy
-    if isinstance(policy, Softmax):
+    if isinstance(policy, SoftmaxPolicy):
         beta = _table(ctx, agent, behavior)
 
         def act_table(x: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
@@ -162,7 +162,7 @@ def act(ctx: Context, agent: Agent) -> Act:
 
 
 def _table(ctx: Context, agent: Agent, behavior: Any) -> np.ndarray:
-    assert isinstance(ctx.policy, Softmax) and isinstance(ctx.model, FiniteMDP)
+    assert isinstance(ctx.policy, SoftmaxPolicy) and isinstance(ctx.model, FiniteMDP)
     if isinstance(behavior, EpsilonSoft):
         avail = ctx.policy.available
         uniform = avail / np.maximum(avail.sum(axis=1, keepdims=True), 1)

@@ -6,7 +6,7 @@ every policy alike. The one primitive every estimator needs is ``score(θ, x, u,
 Σ_i w_i ∇_θ ln π_θ(u_i | x_i): REINFORCE weights the scores by returns, actor-critic by
 advantages, off-policy PG by importance-weighted returns and PPO by A·ratio where unclipped.
 
-- ``Softmax``: π_θ(u | x) ∝ exp(θ_{x,u}/τ) over the available inputs U(x) (3.108); θ has one
+- ``SoftmaxPolicy``: π_θ(u | x) ∝ exp(θ_{x,u}/τ) over the available inputs U(x) (3.108); θ has one
   entry per (state, input) pair; ∇_θ ln π(u | x) = (e_u − π(· | x))/τ on row x.
 - ``LinearGaussian``: u ~ N(−Kx, diag(σ²)) (3.135)–(3.136); θ = (vec K, ln σ) when σ is learned,
   vec K alone when it is fixed; ∇_K ln π = −((u − μ)/σ²) xᵀ, ∂ ln π/∂ ln σ_i = ((u_i − μ_i)/σ_i)²
@@ -26,7 +26,7 @@ from ...sampler import sample_rows
 
 
 @dataclass(frozen=True, eq=False)
-class Softmax:
+class SoftmaxPolicy:
     """The Gibbs policy of a finite MDP; θ has shape (|X|·|U|,), row-major (state, input)."""
 
     available: np.ndarray  # U(x) as (|X|, |U|) booleans
@@ -173,4 +173,4 @@ class LinearGaussian:
         return g
 
 
-Policy = Softmax | LinearGaussian
+Policy = SoftmaxPolicy | LinearGaussian
