@@ -21,7 +21,8 @@ from typer.testing import CliRunner
 
 import rlcli
 from rlcli.cli import app
-from rlcli.solvers.kernels import FLOOR_FACTOR, STALL_WINDOW, Contraction, FloorWatch
+from rlcli.solvers.iterative import FLOOR_FACTOR, STALL_WINDOW, FloorWatch
+from rlcli.solvers.kernels import Contraction
 
 # pymdptoolbox's ``mdptoolbox.example.small()``: P[a][s][s'], R[s][a], used there with γ = 0.96.
 SMALL_P = [[[0.5, 0.5], [0.8, 0.2]], [[0.0, 1.0], [0.1, 0.9]]]

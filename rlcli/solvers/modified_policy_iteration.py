@@ -18,15 +18,8 @@ from pydantic import Field
 from ..models import CSR, FiniteMDP
 from .base import FINITE, INFINITE, ExactConfig, Solution, SolverEntry, Task
 from .checks import initial_values
-from .kernels import (
-    Bellman,
-    FloorWatch,
-    certify,
-    contraction,
-    evaluate_partially,
-    finish,
-    trace_row,
-)
+from .iterative import FloorWatch, finish, trace_row
+from .kernels import Bellman, certify, contraction, evaluate_partially
 
 # Evaluate each policy to this fraction of the current bound: finer is wasted on a policy that
 # may still change, and on random MDPs coarser did not cost more improvement steps (measured).

@@ -24,17 +24,8 @@ from . import lq_kernels as lq
 from .base import FINITE, LQ, ExactConfig, Solution, SolverEntry, Task, deterministic_part
 from .checks import initial_values
 from .evaluation import linear_policy_values, stage_values
-from .kernels import (
-    Bellman,
-    Contraction,
-    certified_sweeps,
-    finish,
-    iterate_policy,
-    rounding_floor,
-    rounding_of,
-    solve_linear,
-    trace_row,
-)
+from .iterative import certified_sweeps, finish, trace_row
+from .kernels import Bellman, Contraction, iterate_policy, rounding_floor, rounding_of, solve_linear
 
 
 class Config(ExactConfig):

@@ -16,17 +16,8 @@ from pydantic import Field
 from ..models import FiniteMDP
 from .base import FINITE, INFINITE, ExactConfig, Solution, SolverEntry, StopSignal, Task
 from .checks import initial_values
-from .kernels import (
-    Bellman,
-    FloorWatch,
-    certify,
-    contraction,
-    finish,
-    iterate_policy,
-    rounding_floor,
-    solve_linear,
-    trace_row,
-)
+from .iterative import FloorWatch, finish, trace_row
+from .kernels import Bellman, certify, contraction, iterate_policy, rounding_floor, solve_linear
 
 IMPROVEMENT_TOLERANCE = 1e-12  # relative; smaller gains are rounding noise, not improvements
 

@@ -19,7 +19,8 @@ from ..models import FiniteMDP
 from ..spec import Real
 from .base import FINITE, INFINITE, ExactConfig, Solution, SolverEntry, Task
 from .checks import initial_values
-from .kernels import Bellman, certified_sweeps, contraction, finish
+from .iterative import certified_sweeps, finish
+from .kernels import Bellman, contraction
 
 
 class Config(ExactConfig):

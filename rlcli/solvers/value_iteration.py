@@ -19,16 +19,8 @@ import numpy as np
 from ..models import FiniteMDP
 from .base import FINITE, INFINITE, ExactConfig, Solution, SolverEntry, Task
 from .checks import initial_values
-from .kernels import (
-    Bellman,
-    certified_sweeps,
-    contraction,
-    finish,
-    greedy,
-    reaching_terminal,
-    solve_linear,
-    trace_row,
-)
+from .iterative import certified_sweeps, finish, trace_row
+from .kernels import Bellman, contraction, greedy, reaching_terminal, solve_linear
 
 
 class Config(ExactConfig):

@@ -34,7 +34,8 @@ from .. import measures
 from ..base import INFINITE, Solution, SolverEntry, Task
 from ..checks import ensure_episodes_start
 from ..evaluation import policy_values, start_value
-from ..kernels import Bellman, greedy, stopped_by
+from ..iterative import stopped_by
+from ..kernels import Bellman, greedy
 from . import exact as exact_
 from .critics import Critic, QuadraticCritic, TableCritic
 from .optimizers import Ascent

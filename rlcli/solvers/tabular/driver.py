@@ -34,7 +34,7 @@ from ...sampler import Sampler
 from .. import measures as shared
 from ..base import FINITE, INFINITE, Solution, SolverEntry, Task, deterministic_part
 from ..checks import ensure_episodes_start
-from ..kernels import stopped_by
+from ..iterative import stopped_by
 from . import measures
 from .settings import (
     ControlConfig,
