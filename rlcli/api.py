@@ -99,12 +99,28 @@ def validate_spec(data: dict[str, Any], source: Source) -> RunSpec:
     problem = _section(
         data, "problem", "kind", lambda kind: PROBLEMS[kind].spec, list(PROBLEMS), issues
     )
+    family = _solved_family_of(data, problem)
+    given = data.get("solver")
+    section: dict[str, Any] = given if isinstance(given, dict) else {}
     solver = _section(
-        data, "solver", "algorithm", lambda name: SOLVERS[name].config, list(SOLVERS), issues
+        data, "solver", "algorithm", lambda name: SOLVERS[name].config_of(family, section),
+        list(SOLVERS), issues
     )
     if issues or run is None:
         raise source.error(issues)
     return run.model_copy(update={"problem": problem, "solver": solver})
+
+
+def _solved_family_of(data: dict[str, Any], problem: Any) -> str | None:
+    """The family of the model the solver will see (``solved_family``), from the validated
+    problem, else the kind's own; None when the kind is not known."""
+    if data.get("discretize") is not None:
+        return "finite"
+    if problem is not None:
+        return PROBLEMS[problem.kind].model_family(problem)
+    section = data.get("problem")
+    kind = section.get("kind") if isinstance(section, dict) else None
+    return PROBLEMS[kind].family if isinstance(kind, str) and kind in PROBLEMS else None
 
 
 def with_default_solver(data: dict[str, Any]) -> dict[str, Any]:
@@ -152,9 +168,10 @@ def schema_model() -> type[BaseModel]:
     from pydantic import Field, create_model
 
     kinds = tuple(kind.spec for kind in PROBLEMS.values())
-    configs = tuple(entry.config for entry in SOLVERS.values())
+    configs = tuple(c for entry in SOLVERS.values() for c in entry.configs)
     problem: Any = Annotated[Union[kinds], Field(discriminator="kind")]  # noqa: UP007
-    solver: Any = Annotated[Union[configs], Field(discriminator="algorithm")] | None  # noqa: UP007
+    # Not discriminated by `algorithm`: ppo has two settings models, for two kinds of policy.
+    solver: Any = Union[configs] | None  # noqa: UP007
     return create_model("RunSpec", __base__=RunSpec, problem=(problem, ...), solver=(solver, None))
 
 
@@ -206,11 +223,10 @@ def _replace_solver(data: dict[str, Any], source: Source, algorithm: str) -> Non
     given = data.get("solver")
     old: dict[str, Any] = given if isinstance(given, dict) else {}
     entry = SOLVERS.get(algorithm)
-    known = {k for e in SOLVERS.values() for k in e.config.model_fields}
+    known = {k for e in SOLVERS.values() for c in e.configs for k in c.model_fields}
+    takes = set() if entry is None else {k for c in entry.configs for k in c.model_fields}
     typed = {k for k in old if ("solver", k) in source.overrides or ("solver",) in source.overrides}
-    keep = {k: v for k, v in old.items()
-            if (entry is not None and k in entry.config.model_fields)
-            or (k in typed and k not in known)}
+    keep = {k: v for k, v in old.items() if k in takes or (k in typed and k not in known)}
     data["solver"] = {**keep, "algorithm": algorithm}
     source.overrides[("solver", "algorithm")] = f"--solver {algorithm}"
 

@@ -30,7 +30,7 @@ def issues_from(error: ValidationError, data: Any, root: type[BaseModel]) -> lis
         seen = issues.setdefault(path, [])
         if message not in seen:
             seen.append(message)
-        if e["loc"][-1:] == ("[key]",):  # a mapping key that failed its own check
+        if e["loc"][-1:] == ("[key]",) or e["type"] == "extra_forbidden":  # about the key
             about_keys.add(path)
     return [
         Issue(
@@ -63,6 +63,9 @@ def _message(e: Any, path: tuple[Any, ...], data: Any, root: type[BaseModel]) ->
     if kind == "missing":
         return "required key is missing"
     if kind == "extra_forbidden":
+        misplaced = getattr(model_at(root, path[:-1], data), "misplaced_keys", {})
+        if path[-1] in misplaced:  # a key of another form of this section, and what to do
+            return str(misplaced[path[-1]])
         known = fields_at(root, path[:-1], data)
         return f"unknown key '{path[-1]}'{did_you_mean(path[-1], known)}" + (
             f" (expected one of: {', '.join(known)})"
@@ -91,6 +94,13 @@ def _message(e: Any, path: tuple[Any, ...], data: Any, root: type[BaseModel]) ->
 
 def fields_at(root: type[BaseModel], path: tuple[Any, ...], data: Any) -> list[str]:
     """The keys the model at ``path`` accepts (for "did you mean" on an unknown key)."""
+    model = model_at(root, path, data)
+    return [] if model is None else list(model.model_fields)
+
+
+def model_at(root: type[BaseModel], path: tuple[Any, ...], data: Any) -> type[BaseModel] | None:
+    """The model that validates the mapping at ``path`` (None: not a model there). A model's
+    ``misplaced_keys`` (key -> message) words the keys that belong to another form of it."""
     tp: Any = root
     node = data
     for step in (*path, None):
@@ -100,7 +110,7 @@ def fields_at(root: type[BaseModel], path: tuple[Any, ...], data: Any) -> list[s
         if isinstance(tp, type) and issubclass(tp, BaseModel):
             field = tp.model_fields.get(step)
             if field is None:
-                return []
+                return None
             tp = field.annotation
         else:
             origin, args = typing.get_origin(tp), typing.get_args(tp)
@@ -109,7 +119,7 @@ def fields_at(root: type[BaseModel], path: tuple[Any, ...], data: Any) -> list[s
             elif origin is list:
                 tp = args[0]
             else:
-                return []
+                return None
         node = (
             node.get(step)
             if isinstance(node, dict)
@@ -119,9 +129,7 @@ def fields_at(root: type[BaseModel], path: tuple[Any, ...], data: Any) -> list[s
                 else None
             )
         )
-    if isinstance(tp, type) and issubclass(tp, BaseModel):
-        return list(tp.model_fields)
-    return []
+    return tp if isinstance(tp, type) and issubclass(tp, BaseModel) else None
 
 
 def _unannotated(tp: Any) -> Any:

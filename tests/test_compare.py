@@ -698,7 +698,7 @@ def test_the_cache_is_bounded_and_keeps_the_entries_used_last(tmp_path: Path,
 def test_no_cache_runs_everything_and_leaves_the_cache_alone(tmp_path: Path) -> None:
     cache = tmp_path / "cache"
     args = ["compare", str(Q_SPEC), "--seeds", "2", "--set", "solver.episodes=300", "--quiet",
-            "--cache", str(cache)]
+            "--jobs", "1", "--cache", str(cache)]
     assert runner.invoke(app, args).exit_code == 0
     kept = {p.name: p.read_bytes() for p in cache.iterdir()}
     done = runner.invoke(app, [*args, "--no-cache", "--json"])

@@ -331,7 +331,7 @@ def cli(*args: str) -> subprocess.CompletedProcess[str]:
 
 @pytest.mark.parametrize("problem, key, value, message", [
     ("{kind: cartpole}", "actor", "{kind: softmax}", "actor applies to ppo's softmax"),
-    ("{kind: cartpole}", "episodes", "100", "the budget of a network policy is `steps`"),
+    ("{kind: cartpole}", "episodes", "100", "for a network policy the budget is `steps`"),
     ("{kind: cartpole}", "max_steps", "100", "problem.max_steps"),
     ("{kind: gridworld, preset: frozen_lake_4x4}", "rollout_steps", "8",
      "add network: to train a network"),
@@ -402,3 +402,27 @@ def test_a_time_limit_stops_training_with_the_network_so_far(tmp_path: Path) -> 
     result = json.loads(out.read_text())
     assert result["stop_reason"] == "time_limit" and result["converged"] is False
     assert 0 < result["steps"] < 2_000_000 and result["evaluation"]["episodes"] == 100
+
+
+def test_each_ppo_has_its_own_settings_and_the_schema_shows_both() -> None:
+    """Issue 19 §4: one merged settings model showed the numpy learner's defaults (minibatch
+    2048, learning rate 0.05) for a pendulum whose real ones are 256 and 3·10⁻⁴. The model the
+    spec builds chooses: a network policy's on a system or given `network`, else the
+    softmax/linear-Gaussian learner's."""
+    from rlcli.api import load, schema_model
+    from rlcli.solvers.gradient import ppo as gradient_ppo
+
+    pendulum = load({"problem": {"kind": "pendulum"}, "solver": {"algorithm": "ppo"}})
+    lake = load({"problem": {"kind": "gridworld", "preset": "frozen_lake_4x4"},
+                 "solver": {"algorithm": "ppo"}})
+    lake_net = load({"problem": {"kind": "gridworld", "preset": "frozen_lake_4x4"},
+                     "solver": {"algorithm": "ppo", "network": {"hidden": [16]}}})
+    assert type(pendulum.spec.solver) is deep_ppo.Config is type(lake_net.spec.solver)
+    assert type(lake.spec.solver) is gradient_ppo.Config
+    assert (pendulum.spec.solver.minibatch, pendulum.spec.solver.learning_rate.value) == \
+        (256, 3e-4)
+    assert lake.spec.solver.minibatch == 2048
+    defaults = {name: (d["properties"]["minibatch"]["default"])
+                for name, d in schema_model().model_json_schema()["$defs"].items()
+                if d.get("properties", {}).get("algorithm", {}).get("const") == "ppo"}
+    assert sorted(defaults.values()) == [256, 2048], defaults

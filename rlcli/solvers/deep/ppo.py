@@ -37,73 +37,113 @@ measured (``log_std_init`` −0.5 and learning rate 10⁻³; an entropy bonus of
 
 from __future__ import annotations
 
-from typing import Annotated, Any
+from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, field_validator
 
 from ...networks import mlp
+from ...schedules import ConstantSchedule, Schedule, check_range
 from ...spec import Real, Strict
+from ..base import Budget
 from . import compiled
 from .driver import DeepAlgorithm, Trained
 from .environment import AnyEnvironment
-from .settings import Network, Size
+from .settings import DeepConfig, Network, Size
 
 
-class NetworkKeys(Strict):
-    """The ``ppo`` keys that apply to a network policy on a continuous system only."""
+class ClippedSurrogate(Strict):
+    """The keys of PPO-clip that both of ``ppo``'s learners take, this one and the softmax and
+    linear-Gaussian policies' (``rlcli.solvers.gradient.ppo``), with the same meaning."""
 
-    network: Network | None = Field(
-        None, description="Network policies (continuous systems): the actor's and the "
-                          "critic's hidden layers; default {hidden: [64, 64], activation: tanh}.")
-    envs: Size | None = Field(
-        None, description="Network policies: parallel environments (default 8).")
-    rollout_steps: Size | None = Field(
-        None, description="Network policies: steps each environment runs per update "
-                          "(default 128).")
-    value_coef: Annotated[Real, Field(ge=0.0)] | None = Field(
-        None, description="Network policies: weight c_V of the critic's squared error in the "
-                          "loss (default 0.5).")
-    log_std_init: Annotated[Real, Field(ge=-20.0, le=5.0)] | None = Field(
-        None, description="Network policies on an input box: ln σ of the Gaussian at the "
-                          "start (default 0), then learned.")
-    discount: Annotated[Real, Field(gt=0.0, le=1.0)] | None = Field(
-        None, description="Network policies: γ the learner trains with (default the "
-                          "problem's); the policy is scored with the problem's γ.")
-    evaluation_episodes: Size | None = Field(
-        None, description="Network policies: episodes of the trained policy on the system, "
-                          "the same for every seed and solver (default 100).")
+    gae_lambda: Annotated[Real, Field(ge=0.0, le=1.0)] = Field(
+        0.95, description="λ ∈ [0, 1] of GAE (3.169): 0 the TD residual, 1 the Monte Carlo "
+                          "advantage.")
+    clip: Schedule = Field(
+        ConstantSchedule(kind="constant", value=0.2),
+        description="ε > 0 of clip(l, ε) (3.175): a number, or a schedule over the budget "
+                    "(which may fall to 0: ε is taken before each update, never at the end).")
+    epochs: Annotated[int, Field(ge=1, le=1000, strict=True)] = Field(
+        10, description="Passes over each batch.")
+    entropy_coef: Annotated[Real, Field(ge=0.0)] = Field(
+        0.0, description="Weight of the entropy bonus H(π(· | x)).")
+    normalize_advantages: bool = Field(True, description="Â to mean 0, std 1 per batch.")
+
+    @field_validator("clip")
+    @classmethod
+    def _clip_range(cls, v: Any) -> Any:
+        """ε > 0 where the run starts (ε = 0 allows no change of the policy); a schedule may
+        fall to 0 at the end of the budget, which no update reaches."""
+        first = v.value if v.kind == "constant" else v.start
+        if not first > 0:
+            where = "" if v.kind == "constant" else " at the start"
+            raise ValueError(f"clip must be greater than 0{where}, got {first:g}")
+        return check_range(v, 0.0, float("inf"), open_low=False, what="clip")
 
 
-NETWORK_KEYS = tuple(NetworkKeys.model_fields)
-# What the policy-gradient defaults become for a network policy (SB3's PPO defaults, scaled to
-# the parallel environments' batch), then the Zoo's tuned values per kind.
-DEFAULTS: dict[str, Any] = {
-    "network": {"hidden": [64, 64], "activation": "tanh"}, "envs": 8, "rollout_steps": 128,
-    "value_coef": 0.5, "log_std_init": 0.0, "evaluation_episodes": 100, "steps": 100_000,
-    "learning_rate": 3e-4, "minibatch": 256, "epochs": 10, "max_grad_norm": 0.5,
-}
+class Config(DeepConfig, ClippedSurrogate):
+    """PPO-clip with GAE(λ) and network policies (module docstring): ``ppo`` on a continuous
+    system, a Gymnasium simulator, or a finite MDP given ``network`` (its states one-hot).
+    The defaults are Stable-Baselines3's PPO's, then the Zoo's tuned values per kind
+    (``TUNED``) where the spec gives none."""
+
+    algorithm: Literal["ppo"]
+    network: Network = Field(default_factory=lambda: Network.model_validate({}),
+                             description="The actor's and the critic's hidden layers.")
+    envs: Size = Field(8, description="Parallel environments.")
+    rollout_steps: Size = Field(128, description="Steps each environment runs per update.")
+    minibatch: Annotated[int, Field(ge=1, strict=True)] = Field(
+        256, description="Samples per Adam step (the update's envs × rollout_steps if fewer).")
+    learning_rate: Schedule = Field(  # type: ignore[assignment]
+        ConstantSchedule(kind="constant", value=3e-4),
+        description="Adam's step size: a number or a schedule over the updates.")
+    max_grad_norm: Annotated[Real, Field(gt=0.0)] | None = Field(
+        0.5, description="Clip each update's gradient to this global norm (null: no clip).")
+    value_coef: Annotated[Real, Field(ge=0.0)] = Field(
+        0.5, description="Weight c_V of the critic's squared error in the loss.")
+    log_std_init: Annotated[Real, Field(ge=-20.0, le=5.0)] = Field(
+        0.0, description="On an input box: ln σ of the Gaussian at the start, then learned.")
+    max_steps: Budget | None = Field(
+        None, description="On a finite MDP: the time limit of an episode (default 1000); a "
+                          "system's own is problem.max_steps.")
+
+    # What the softmax and linear-Gaussian policies' keys are for a network policy.
+    misplaced_keys: ClassVar[dict[str, str]] = {
+        key: f"{key} applies to ppo's softmax and linear policies; for a network policy {why}"
+        for key, why in {
+            "actor": "it is set up by `network`",
+            "critic_rate": "the critic is a network, fit in the same loss",
+            "batch": "a batch is `envs` × `rollout_steps` steps",
+            "episodes": "the budget is `steps`",
+            "optimizer": "the optimizer is Adam",
+        }.items()}
+
+    @field_validator("learning_rate")
+    @classmethod
+    def _rate_range(cls, v: Any) -> Any:
+        return check_range(v, 0.0, float("inf"), open_low=True, what="learning_rate")
+
+
 TUNED: dict[str, dict[str, Any]] = {
-    "*": DEFAULTS,
-    "cartpole": {**DEFAULTS, "envs": 8, "rollout_steps": 32, "minibatch": 256,
+    "cartpole": {"envs": 8, "rollout_steps": 32, "minibatch": 256,
                  "gae_lambda": 0.8, "discount": 0.98, "epochs": 20,
                  "learning_rate": {"kind": "linear", "start": 1e-3, "end": 1e-6},
                  "clip": {"kind": "linear", "start": 0.2, "end": 0.0}},
-    "pendulum": {**DEFAULTS, "envs": 4, "rollout_steps": 1024, "minibatch": 64,
+    "pendulum": {"envs": 4, "rollout_steps": 1024, "minibatch": 64,
                  "gae_lambda": 0.95, "discount": 0.9, "epochs": 10, "learning_rate": 1e-3},
     # No Zoo entry: rlcli's own, measured by benchmarks/robustness.py on the balance task,
     # 16 seeds: the seeds that learn to hold it upright at ln σ0 = −0.5: 16 (natively and
     # under AVX2); at 0: 16; −1: 13 and 13; −1.5: 2; −2: 0 (with less exploration most seeds
     # learn to let it hang); −1 with the step size annealed to 0: 4.
-    "rotary_pendulum": {**DEFAULTS, "log_std_init": -0.5, "learning_rate": 1e-3},
+    "rotary_pendulum": {"log_std_init": -0.5, "learning_rate": 1e-3},
     # No Zoo entry: rlcli's own, measured on Frozen Lake 4×4 at 10^5 steps (one-hot states):
     # with no entropy bonus the greedy policy reached 0.35–0.98 of V* over 4 seeds (the policy
     # turned deterministic early), with 0.05 0.98 on each of 8 seeds.
-    "gridworld": {**DEFAULTS, "entropy_coef": 0.05},
-    "acrobot": {**DEFAULTS, "envs": 16, "rollout_steps": 256, "minibatch": 64,
+    "gridworld": {"entropy_coef": 0.05},
+    "acrobot": {"envs": 16, "rollout_steps": 256, "minibatch": 64,
                 "gae_lambda": 0.94, "discount": 0.99, "epochs": 4, "steps": 1_000_000},
     # MountainCarContinuous-v0, rlcli's mountain_car (not the Zoo's discrete MountainCar-v0).
-    "mountain_car": {**DEFAULTS, "envs": 1, "rollout_steps": 8, "minibatch": 256,
+    "mountain_car": {"envs": 1, "rollout_steps": 8, "minibatch": 256,
                      "gae_lambda": 0.9, "discount": 0.9999, "epochs": 10,
                      "learning_rate": 7.77e-5, "entropy_coef": 0.00429, "clip": 0.1,
                      "max_grad_norm": 5.0, "value_coef": 0.19, "log_std_init": -3.29,

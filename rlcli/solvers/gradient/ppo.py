@@ -27,57 +27,43 @@ in the last epoch, and the entropy.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import replace
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
-from pydantic import Field, field_validator
+from pydantic import BaseModel, Field
 
 from ...errors import Issue, SpecError
-from ...schedules import ConstantSchedule, Schedule, check_range
 from ...schedules import value as schedule_value
-from ...spec import Real
 from ..base import FINITE, LQ, Solution, Task
 from ..deep import driver as deep
 from ..deep.ppo import ALGORITHM as NETWORK_PPO
-from ..deep.ppo import NETWORK_KEYS, NetworkKeys
+from ..deep.ppo import ClippedSurrogate
+from ..deep.ppo import Config as NetworkConfig
 from .driver import Agent, Algorithm, Context, Improvement, gradient_learner
 from .rollouts import Batch, gae
 from .settings import CriticRate, GradientConfig
 
 
-class Config(GradientConfig, CriticRate, NetworkKeys):
-    """PPO-clip (Algorithm 5) with GAE(λ): softmax or linear policies on finite MDPs and lqr,
-    network policies on continuous systems (``rlcli.solvers.deep.ppo``)."""
+class Config(GradientConfig, CriticRate, ClippedSurrogate):
+    """PPO-clip (Algorithm 5) with GAE(λ): softmax or linear-Gaussian policies on finite MDPs
+    and lqr. (``ppo`` with a network policy, on a continuous system or given ``network``, has
+    its own settings: ``rlcli.solvers.deep.ppo.Config``.)"""
 
     algorithm: Literal["ppo"]
-    gae_lambda: Annotated[Real, Field(ge=0.0, le=1.0)] = Field(
-        0.95, description="λ ∈ [0, 1] of GAE (3.169): 0 the TD residual, 1 the Monte Carlo "
-                          "advantage.")
-    clip: Schedule = Field(
-        ConstantSchedule(kind="constant", value=0.2),
-        description="ε > 0 of clip(l, ε) (3.175): a number, or a schedule over the budget "
-                    "(which may fall to 0: ε is taken before each update, never at the end).")
-    epochs: Annotated[int, Field(ge=1, le=1000, strict=True)] = Field(
-        10, description="Passes over each batch.")
     minibatch: Annotated[int, Field(ge=1, strict=True)] = Field(
         2048, description="Steps per ascent step (the batch's steps if fewer). Small "
                           "minibatches cost a Python-level step each: on Frozen Lake 4×4, 64 "
                           "took 7× longer than one minibatch per epoch and learned less.")
-    entropy_coef: Annotated[Real, Field(ge=0.0)] = Field(
-        0.0, description="Weight of the entropy bonus H(π(· | x)).")
-    normalize_advantages: bool = Field(True, description="Â to mean 0, std 1 per batch.")
 
-    @field_validator("clip")
-    @classmethod
-    def _clip_range(cls, v: Any) -> Any:
-        """ε > 0 where the run starts (ε = 0 allows no change of the policy); a schedule may
-        fall to 0 at the end of the budget, which no update reaches."""
-        first = v.value if v.kind == "constant" else v.start
-        if not first > 0:
-            where = "" if v.kind == "constant" else " at the start"
-            raise ValueError(f"clip must be greater than 0{where}, got {first:g}")
-        return check_range(v, 0.0, float("inf"), open_low=False, what="clip")
+    # The network policy's keys, where this policy is learnt instead.
+    misplaced_keys: ClassVar[dict[str, str]] = {
+        key: f"{key} sets up a network policy, which ppo trains on a continuous system, or on "
+             "a finite MDP's one-hot states if you add network: to train a network; here it "
+             "learns a softmax (finite MDP) or linear-Gaussian (lqr) policy"
+        for key in ("network", "envs", "rollout_steps", "value_coef", "log_std_init",
+                    "discount", "evaluation_episodes")}
 
 
 def surrogate_weights(ratio: np.ndarray, advantages: np.ndarray, clip: float) -> np.ndarray:
@@ -138,54 +124,29 @@ def improve(ctx: Context, agent: Agent, batch: Batch) -> Improvement:
                             "entropy": entropy})
 
 
-# Keys of the softmax and linear policies' learner that a network policy has no use for.
-# Each with what stands for it there.
-POLICY_GRADIENT_KEYS = {
-    "actor": "a network policy is set up by `network`",
-    "critic_rate": "a network policy's critic is a network, fit in the same loss",
-    "batch": "a network policy has `envs` × `rollout_steps` steps a batch",
-    "episodes": "the budget of a network policy is `steps`",
-    "optimizer": "the network's optimizer is Adam",
-    "max_steps": "the system's own time limit is problem.max_steps",
-}
+def config_for(family: str | None, section: Mapping[str, Any]) -> type[BaseModel]:
+    """The settings of ``ppo`` on a model of ``family``: a network policy's on a continuous
+    system or a simulator, or on a finite MDP whose solver section gives ``network``; else the
+    softmax (finite) or linear-Gaussian (lqr) policy's."""
+    if family in ("continuous", "simulator") or (family == "finite" and "network" in section):
+        return NetworkConfig
+    return Config
 
 
-def uses_network(model: Any, config: Config) -> bool:
-    """A network policy on a continuous system, or on a finite MDP when ``network`` is given
-    (its states one-hot); else the softmax (finite) or linear-Gaussian (lqr) policy."""
-    return model.family in ("continuous", "simulator") or (
-        model.family == "finite" and "network" in config.model_fields_set)
-
-
-def _check(model: Any, config: Config, directory: Any) -> None:
-    """The keys fit the policy the model calls for, then that policy's own checks."""
-    given = config.model_fields_set
-    if not uses_network(model, config):
-        for key in (k for k in NETWORK_KEYS if k in given):
-            hint = (" (add network: to train a network on one-hot states)"
-                    if model.family == "finite" else "")
-            raise SpecError(Issue(("solver", key), (
-                f"{key} sets up a network policy, which ppo trains on a continuous system or, "
-                f"given `network`, a finite MDP; here it learns a "
-                f"{'softmax' if model.family == 'finite' else 'linear-Gaussian'} policy{hint}"),
-                key=True))
+def _check(model: Any, config: Any, directory: Any) -> None:
+    if not isinstance(config, NetworkConfig):
         _POLICY_GRADIENT.check(model, config, directory)  # type: ignore[misc]
         return
-    finite = model.family == "finite"
-    for key, why in POLICY_GRADIENT_KEYS.items():
-        if key in given and not (finite and key == "max_steps"):
-            raise SpecError(Issue(("solver", key), (
-                f"{key} applies to ppo's softmax and linear policies; for a network policy "
-                f"{why}"), key=True))
     deep.check_actions("ppo", NETWORK_PPO, model, config)
-    if "log_std_init" in given and (model.family == "finite" or model.discrete):
+    if "log_std_init" in config.model_fields_set and (model.family == "finite"
+                                                      or model.discrete):
         raise SpecError(Issue(("solver", "log_std_init"), (
             "log_std_init sets the Gaussian policy's σ on an input box; these inputs are "
             "discrete (a categorical policy)"), key=True))
 
 
-def _solve(model: Any, config: Config, task: Task) -> Solution:
-    if uses_network(model, config):
+def _solve(model: Any, config: Any, task: Task) -> Solution:
+    if isinstance(config, NetworkConfig):
         return deep.solve("ppo", NETWORK_PPO, model, config, task)
     return _POLICY_GRADIENT.solve(model, config, task)
 
@@ -196,4 +157,5 @@ _POLICY_GRADIENT = gradient_learner(
     "softmax (finite), linear-Gaussian (lqr) or network policies (continuous systems)",
     FINITE | LQ)
 ENTRY = replace(_POLICY_GRADIENT, solve=_solve, check=_check,
-                families=_POLICY_GRADIENT.families | {"continuous", "simulator"})
+                families=_POLICY_GRADIENT.families | {"continuous", "simulator"},
+                config_for=config_for, other_configs=(NetworkConfig,))
