@@ -166,6 +166,19 @@ def no_process_left(group: int) -> None:
     raise AssertionError("a worker outlived the command")
 
 
+def signal_after(process: subprocess.Popen[str], seconds: float, sig: int, to: str) -> None:
+    """``sig`` to the command's whole process group (``to="group"``) or to it alone, once it
+    has run ``seconds`` (and is still running)."""
+    import os
+
+    time.sleep(seconds)
+    assert process.poll() is None, process.communicate()[1]
+    if to == "group":
+        os.killpg(process.pid, sig)
+    else:
+        process.send_signal(sig)
+
+
 def ended_within(process: subprocess.Popen[str], seconds: float) -> str:
     try:
         _, err = process.communicate(timeout=seconds)
@@ -186,14 +199,8 @@ def test_a_signal_stops_every_seed_of_a_deep_learner(tmp_path: Path, to: str) ->
     pytest.importorskip("jax")
     (tmp_path / "spec.yaml").write_text(DEEP_SEEDS, encoding="utf-8")
     process = in_a_group(tmp_path, "solve", "spec.yaml", "--quiet", "--output", "t.json")
-    time.sleep(20.0)  # compiled and training
-    assert process.poll() is None, process.communicate()[1]
-    if to == "group":
-        import os
-
-        os.killpg(process.pid, signal.SIGTERM)
-    else:
-        process.send_signal(signal.SIGINT)
+    # compiled and training by then
+    signal_after(process, 20.0, signal.SIGTERM if to == "group" else signal.SIGINT, to)
     err = ended_within(process, 90)
     assert process.returncode == 130, err
     data = json.loads((tmp_path / "t.json").read_text(encoding="utf-8"))
@@ -211,11 +218,7 @@ def test_a_group_sigterm_stops_a_comparison_and_writes_what_finished(tmp_path: P
     (tmp_path / "study.yaml").write_text(SLOW_COMPARISON, encoding="utf-8")
     process = in_a_group(tmp_path, "compare", "study.yaml", "--jobs", "2", "--quiet",
                          "--output", "c.json")
-    time.sleep(6.0)
-    assert process.poll() is None, process.communicate()[1]
-    import os
-
-    os.killpg(process.pid, signal.SIGTERM)
+    signal_after(process, 6.0, signal.SIGTERM, "group")
     err = ended_within(process, 30)
     assert process.returncode == 130, err
     data = json.loads((tmp_path / "c.json").read_text(encoding="utf-8"))
@@ -237,14 +240,7 @@ def test_a_sigterm_stops_a_ray_comparison_and_writes_what_finished(tmp_path: Pat
     (tmp_path / "study.yaml").write_text(SLOW_COMPARISON, encoding="utf-8")
     process = in_a_group(tmp_path, "compare", "study.yaml", "--backend", "ray", "--jobs", "2",
                          "--quiet", "--output", "c.json")
-    time.sleep(20.0)  # Ray started and the runs under way
-    assert process.poll() is None, process.communicate()[1]
-    import os
-
-    if to == "group":
-        os.killpg(process.pid, signal.SIGTERM)
-    else:
-        process.send_signal(signal.SIGTERM)
+    signal_after(process, 20.0, signal.SIGTERM, to)  # Ray started and the runs under way
     err = ended_within(process, 60)
     assert process.returncode == 130, err
     data = json.loads((tmp_path / "c.json").read_text(encoding="utf-8"))
