@@ -578,7 +578,8 @@ def compare(
         # Once the runs are done, an interrupt must not lose them: it waits while they are
         # written and shown (nothing is cut short, so the exit code stays the comparison's),
         # and only a second one stops at once.
-        with _interruptible("every run has finished; writing them first"):
+        with _interruptible("writing what finished first" if comparison.interrupted
+                            else "every run has finished; writing them first"):
             _report_comparison(comparison, output, csv, markdown, plot, json_, quiet)
         if comparison.interrupted:
             _stderr("interrupted: the runs that finished are reported")

@@ -491,6 +491,6 @@ def grid_from_json(data: Mapping[str, Any], system: ContinuousModel | None = Non
         raise ValueError("not a discretization grid: every axis needs ≥ 2 points, low < high, "
                          "and one action name per input vector")
     if system is not None and (system.states != names or system.inputs != input_names):
-        raise ValueError(f"the grid is over states {', '.join(names)} and inputs "
-                         f"{', '.join(input_names)}, not those of '{system.kind}'")
+        raise ValueError(f"the grid is not over the states ({', '.join(system.states)}) and "
+                         f"inputs ({', '.join(system.inputs)}) of '{system.kind}'")
     return Grid(names, low, high, points, periodic, input_names, values, actions, system)

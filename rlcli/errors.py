@@ -68,6 +68,10 @@ class SpecError(RlcliError):
         self.lines = lines or [format_issue(i) for i in issues]
         super().__init__("\n".join(self.lines))
 
+    def __reduce__(self) -> tuple[Any, ...]:
+        """Pickled with its issues (a worker process sends it back to the parent whole)."""
+        return type(self), (self.issues,), {"lines": self.lines}
+
 
 class ModelError(RlcliError):
     """The problem is well formed but cannot be solved as asked (e.g. too large for memory)."""

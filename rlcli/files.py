@@ -6,14 +6,21 @@ stack, so it is read no further than a bound and its bytes are never echoed."""
 from __future__ import annotations
 
 import json
+import os
+import stat
 from pathlib import Path
 from typing import Any
 
 
 def read_at_most(path: Path, limit: int) -> bytes | None:
     """The bytes of ``path`` if it holds at most ``limit`` of them, else None; at most
-    ``limit + 1`` bytes are read. (Callers refuse what is not a regular file first.)"""
-    with path.open("rb") as f:
+    ``limit + 1`` bytes are read. Callers refuse what is not a regular file first, with their
+    own words; one swapped for a pipe since is opened without waiting for a writer and refused
+    here (OSError)."""
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    with os.fdopen(fd, "rb") as f:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise OSError(f"{path} is not a regular file")
         raw = f.read(limit + 1)
     return raw if len(raw) <= limit else None
 
@@ -30,13 +37,13 @@ class Unreadable(Exception):
 def read_json(path: Path, limit: int) -> Any:
     """The JSON value in ``path``: a regular file of at most ``limit`` bytes of UTF-8 JSON.
     ``Unreadable`` says why not, without the file's bytes."""
-    if not path.exists():
-        raise Unreadable("does not exist", missing=True)
-    if path.is_dir():
-        raise Unreadable("is a directory")
-    if not path.is_file():  # a device (/dev/zero) or a pipe: never read
-        raise Unreadable("is not a regular file")
     try:
+        if not path.exists():
+            raise Unreadable("does not exist", missing=True)
+        if path.is_dir():
+            raise Unreadable("is a directory")
+        if not path.is_file():  # a device (/dev/zero) or a pipe: never read
+            raise Unreadable("is not a regular file")
         raw = read_at_most(path, limit)
     except OSError as exc:
         raise Unreadable(f"cannot be read ({exc.strerror or type(exc).__name__})") from None

@@ -7,7 +7,8 @@ stop sends), reaches every worker too, and a worker that died of it would take i
 (``multiprocessing.Pool`` then waits forever for the lost task). The parent decides what a stop
 means — the deep learners ask their workers to finish early through shared memory, a
 comparison kills its workers and keeps what finished — and ends every worker before it
-returns: an idle one by closing its pipe, a busy one by SIGKILL. On Linux a worker is also
+returns: an idle one by telling it to leave, a busy one by SIGKILL. A job that raises sends
+its exception back, and ``run`` raises it in the parent. On Linux a worker is also
 killed by the kernel when the parent dies (``PR_SET_PDEATHSIG``), so none outlives a
 ``kill -9`` of the command.
 
@@ -23,8 +24,9 @@ import contextlib
 import ctypes
 import multiprocessing
 import os
+import pickle
 import signal
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from multiprocessing.connection import wait
 from typing import Any, Generic, TypeVar
@@ -40,6 +42,13 @@ class Died:
     """A worker that died during its job, with its exit code (−N: killed by signal N)."""
 
     exit_code: int | None
+
+
+@dataclass(frozen=True)
+class _Raised:
+    """A job's exception, sent back to be raised in the parent."""
+
+    error: BaseException
 
 
 def run(jobs: Sequence[Job], workers: int, work: Callable[[Job], Done],
@@ -58,7 +67,8 @@ def run(jobs: Sequence[Job], workers: int, work: Callable[[Job], Done],
     def feed(worker: _Worker[Done]) -> None:
         if todo:
             busy[worker] = todo.pop()
-            worker.conn.send(jobs[busy[worker]])
+            with contextlib.suppress(OSError):  # it died meanwhile: its sentinel tells
+                worker.conn.send(jobs[busy[worker]])
 
     try:
         for _ in range(min(workers, len(jobs))):
@@ -72,14 +82,17 @@ def run(jobs: Sequence[Job], workers: int, work: Callable[[Job], Done],
             for worker in [w for w in busy if w.conn in ready or w.process.sentinel in ready]:
                 index = busy.pop(worker)
                 done = worker.receive()
+                if isinstance(done, _Raised):
+                    raise done.error
+                on_done(index, done)
                 if not worker.process.is_alive():  # it died: a new one takes its place
                     worker.end(busy=False)
                     started[started.index(worker)] = worker = _Worker(context, work)
-                on_done(index, done)
                 feed(worker)
     finally:
-        for worker in started:
-            worker.end(busy=worker in busy)
+        with _signals_held():  # a second Ctrl-C here must not leave a busy worker running
+            for worker in sorted(started, key=lambda w: w not in busy):  # busy ones first
+                worker.end(busy=worker in busy)
 
 
 class _Worker(Generic[Done]):
@@ -89,12 +102,13 @@ class _Worker(Generic[Done]):
         self.conn, child = context.Pipe()
         self.process = context.Process(target=_serve, args=(child, work, os.getpid()),
                                        daemon=True)
-        self.process.start()
+        with _signals_held():  # until the child ignores them, a signal there is held
+            self.process.start()
         child.close()
 
-    def receive(self) -> Done | Died:
+    def receive(self) -> Done | Died | _Raised:
         try:
-            done: Done = self.conn.recv()
+            done: Done | _Raised = self.conn.recv()
             return done
         except (EOFError, OSError):  # it died mid-job
             self.process.join(timeout=1)
@@ -114,9 +128,10 @@ class _Worker(Generic[Done]):
 
 
 def _serve(conn: Any, work: Callable[[Any], Any], parent: int) -> None:
-    """A worker's life: ``work`` each job sent until the pipe closes (module docstring)."""
+    """A worker's life: ``work`` each job sent until told to leave (module docstring)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_UNBLOCK, _HELD)  # held since the fork: now ignored
     _die_with_parent()
     if os.getppid() != parent:  # it died before the kernel was asked to tell
         return
@@ -127,11 +142,32 @@ def _serve(conn: Any, work: Callable[[Any], Any], parent: int) -> None:
             return
         if job is _LEAVE:
             return
-        done = work(job)
         try:
-            conn.send(done)
+            done = work(job)
+        except Exception as exc:  # the parent raises it
+            done = _Raised(exc)
+        try:
+            try:
+                conn.send(done)
+            except (pickle.PicklingError, TypeError, AttributeError):  # not picklable
+                what = done.error if isinstance(done, _Raised) else done
+                conn.send(_Raised(RuntimeError(f"a worker could not send back its "
+                                               f"{type(what).__name__}: {what}")))
         except OSError:  # the parent stopped listening
             return
+
+
+_HELD = {signal.SIGINT, signal.SIGTERM}
+
+
+@contextlib.contextmanager
+def _signals_held() -> Iterator[None]:
+    """SIGINT and SIGTERM held (delivered when this ends) in this thread."""
+    signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, _HELD)
 
 
 def _die_with_parent() -> None:

@@ -198,3 +198,20 @@ def test_a_task_carries_its_spec_and_files_to_a_node_without_them(tmp_path: Path
     shipped = execute_shipped(task, bundle)
     assert shipped.task == task and shipped.status == "ok", shipped.error
     assert without_wall_time(shipped.result or "") == without_wall_time(expected.result or "")
+
+
+def test_variants_of_one_spec_that_read_other_files_get_their_own(ray_instance: Any,
+                                                                  tmp_path: Path) -> None:
+    """Bundles are per spec and the files it reads: a grid over problem.rewards.file sends
+    each variant its own rewards (keyed by the spec alone, the second got the first's)."""
+    for name in ("tabular_files.yaml", "tabular_files_P.npz", "tabular_files_R.csv"):
+        shutil.copy(SPECS / name, tmp_path / name)
+    rewards = (SPECS / "tabular_files_R.csv").read_text()
+    (tmp_path / "doubled.csv").write_text(rewards.replace("4", "8"))
+    plan = from_arguments([tmp_path / "tabular_files.yaml"], [],
+                          ["problem.rewards.file=tabular_files_R.csv,doubled.csv"], [], 1)
+    result = compare(plan, backend="ray", jobs=2)
+    assert [o.status for o in result.outcomes] == ["ok", "ok"], [o.error for o in
+                                                                result.outcomes]
+    values = [json.loads(o.result or "")["values"] for o in result.outcomes]
+    assert values[0] != values[1]

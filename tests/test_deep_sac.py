@@ -138,3 +138,22 @@ def test_same_seed_same_policy_and_another_seed_another() -> None:
     a, b, c = (rlcli.solve({**spec, "seed": s}).solution.extras["network"] for s in (3, 3, 4))
     assert a == b
     assert a != c
+
+
+def test_a_given_key_that_conflicts_with_a_tuned_one_is_refused_by_validate(
+        tmp_path: Path) -> None:
+    """The Zoo's mountain-car entry fixes ent_coef; a spec's ent_coef_init (the start of a
+    tuned temperature) does not go with it. The tuned settings are validated with the spec's,
+    so this is a located exit 2 in validate (before: a pydantic error on the last-resort
+    line, at solve time only)."""
+    from typer.testing import CliRunner
+
+    from rlcli.cli import app
+
+    spec = tmp_path / "spec.yaml"
+    spec.write_text("problem: {kind: mountain_car}\n"
+                    "solver: {algorithm: sac, steps: 100, ent_coef_init: 0.5}\n")
+    done = CliRunner().invoke(app, ["validate", str(spec)])
+    assert done.exit_code == 2
+    assert "solver: ent_coef_init is the start of a tuned temperature" in done.stderr
+    assert "with the tuned settings for 'mountain_car'" in done.stderr

@@ -332,7 +332,7 @@ def test_the_grid_round_trips_through_json_exactly() -> None:
     assert np.array_equal(GridController(back, q)(x), GridController(g, q)(x))
     with pytest.raises(ValueError, match="states"):
         grid_from_json({"inputs": data["inputs"]})
-    with pytest.raises(ValueError, match="not those of"):
+    with pytest.raises(ValueError, match="the grid is not over the states"):
         grid_from_json({**data, "states": {"x": data["states"]["theta"],
                                            "y": data["states"]["theta_dot"]}}, model)
     with pytest.raises(ValueError, match="do not fit"):

@@ -250,11 +250,12 @@ def test_cli_reports_the_floor(tmp_path: Path) -> None:
     assert "below the rounding floor" in result.stderr
 
 
-@pytest.mark.parametrize("spec", ["lqr_double_integrator.yaml", "forest.yaml"])
+@pytest.mark.parametrize("spec", ["lqr_double_integrator.yaml", "finite_horizon.yaml"])
 def test_an_interrupt_after_the_last_safe_point_is_still_in_the_result(spec: str) -> None:
     """Issue 19 §2: an interrupt that came after the solver's last poll (a direct solve, or
     the end of a learner's training) gave exit 130 beside a result that did not say it was
-    interrupted. The answer is whole, and now says so too."""
+    interrupted. The answer is whole, and now says so too. (Riccati and backward induction
+    never poll the stop: only the marking after the solve can set it.)"""
     from rlcli.api import solve
     from rlcli.solvers.base import StopSignal
 

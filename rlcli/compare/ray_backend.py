@@ -32,6 +32,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..errors import Issue, RlcliError, SpecError
+from ..files import read_at_most
 from .runner import OnDone, Outcome, execute
 from .study import Trial
 
@@ -160,9 +161,9 @@ class Bundle:
     @classmethod
     def of(cls, task: Trial) -> Bundle:
         path = Path(task.spec)
-        files = tuple((name, (path.parent / name).read_bytes()) for name in task.reads
+        files = tuple((name, _contents(path.parent / name)) for name in task.reads
                       if not Path(name).is_absolute() and (path.parent / name).is_file())
-        return cls(path.name, path.read_bytes(), files)
+        return cls(path.name, _contents(path), files)
 
     def unpack(self, root: Path) -> Path:
         """The spec and its files written under ``root``; the spec's path. The spec sits as
@@ -174,6 +175,17 @@ class Bundle:
             target.parent.mkdir(parents=True, exist_ok=True)
             target.write_bytes(data)
         return home / self.spec_name
+
+
+# The most a file a task reads may hold (the loaders bound each kind of file far lower).
+FILE_BYTES = 1 << 30
+
+
+def _contents(path: Path) -> bytes:
+    raw = read_at_most(path, FILE_BYTES)
+    if raw is None:
+        raise OSError(f"{path} is larger than {FILE_BYTES:,} bytes")
+    return raw
 
 
 def _put(ray: ModuleType, task: Trial) -> Any:
@@ -189,9 +201,11 @@ def execute_shipped(task: Trial, bundle: Bundle) -> Outcome:
     """``runner.execute`` on a node: the task's spec and files unpacked into a temporary
     directory, the outcome given back under the task as planned (its spec's own path)."""
     with tempfile.TemporaryDirectory(prefix="rlcli-task-") as tmp:
-        spec = str(bundle.unpack(Path(tmp)))
-        outcome = execute(replace(task, spec=spec))
-    error = None if outcome.error is None else outcome.error.replace(spec, task.spec)
+        spec = bundle.unpack(Path(tmp))
+        outcome = execute(replace(task, spec=str(spec)))
+    # an error names the spec's own folder, as it would where the task was planned
+    error = (None if outcome.error is None else
+             outcome.error.replace(str(spec.parent), str(Path(task.spec).parent)))
     return replace(outcome, task=task, error=error)
 
 
@@ -215,14 +229,17 @@ def run_on_ray(tasks: list[Trial], jobs: int, on_done: OnDone, address: str | No
             # OpenBLAS obeys) and the workers inherit the command line's limits, while a
             # runtime_env would keep Ray from using its pre-started workers (~1.6 s a study).
             num_cpus=1, max_retries=MAX_RETRIES)
-        bundles: dict[str, Any] = {}  # spec path -> its Bundle in the object store, or why not
+        # (spec, the files it reads) -> its Bundle in the object store, or why not: variants
+        # of one spec may read other files (--set problem.rewards.file=...)
+        bundles: dict[tuple[str, tuple[str, ...]], Any] = {}
         for task in tasks:  # one at a time: an interrupt meanwhile cancels what was submitted
-            if task.spec not in bundles:
-                bundles[task.spec] = _put(ray, task)
-            if isinstance(bundles[task.spec], str):  # gone since the plan was checked
-                on_done(Outcome(task, "failed", 2, error=bundles[task.spec]))
+            what = (task.spec, task.reads)
+            if what not in bundles:
+                bundles[what] = _put(ray, task)
+            if isinstance(bundles[what], str):  # gone since the plan was checked
+                on_done(Outcome(task, "failed", 2, error=bundles[what]))
                 continue
-            pending[remote.remote(task, bundles[task.spec])] = task
+            pending[remote.remote(task, bundles[what])] = task
         while pending:  # with a timeout: a signal's handler runs between two waits
             ready, _ = ray.wait(list(pending), num_returns=1, timeout=WAIT_S)
             for ref in ready:

@@ -12,6 +12,7 @@ import contextlib
 import hashlib
 import json
 import os
+import re
 import sys
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
@@ -107,6 +108,7 @@ CACHE_ENTRY_BYTES = 256 << 20
 # A cache's bound: past it, the entries used longest ago are removed, down to EVICT_TO of it.
 CACHE_BYTES = 4 << 30
 EVICT_TO = 0.8
+ENTRY_NAME = re.compile(r"[0-9a-f]{32}\.json")  # a task key's file (``study.cache_key``)
 
 
 class Cache:
@@ -136,6 +138,8 @@ class Cache:
         """(last use, bytes, path) of each entry."""
         found = []
         for path in self.directory.glob("*.json"):
+            if not ENTRY_NAME.fullmatch(path.name):  # not an entry: a file of the user's
+                continue
             with contextlib.suppress(OSError):  # removed meanwhile by another job
                 stat = path.lstat()
                 if S_ISREG(stat.st_mode):

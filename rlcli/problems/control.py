@@ -104,10 +104,8 @@ def _from_result(data: dict[str, Any], system: System) -> Controller:
     if "discretization" in data and "q_values" in data:
         return _grid_policy(data, system)
     for key, names in (("states", system.states), ("inputs", system.inputs)):
-        if key in data and data[key] != list(names):
-            theirs = (f" ({', '.join(map(str, data[key]))})" if isinstance(data[key], list)
-                      else "")
-            raise _refuse(f"its {key}{theirs} are not this system's ({', '.join(names)})")
+        if key in data and data[key] != list(names):  # the file's own names are not echoed
+            raise _refuse(f"its {key} are not this system's ({', '.join(names)})")
     if "network" in data:
         return _network_policy(data["network"], system)
     gain = data.get("gain")
@@ -137,14 +135,16 @@ def _grid_policy(data: dict[str, Any], system: System) -> Controller:
     from ..discretize import GridController, grid_from_json
 
     try:
-        grid = grid_from_json(data["discretization"],
-                              system if isinstance(system, ContinuousModel) else None)
         q = np.asarray([[np.nan if v is None else v for v in row]
                         for row in data["q_values"]], float)
+    except (KeyError, TypeError, ValueError):  # numpy's words would quote the file
+        raise _refuse("its Q-values are not a table of numbers") from None
+    try:  # these ValueErrors say what does not fit without the file's values
+        grid = grid_from_json(data["discretization"],
+                              system if isinstance(system, ContinuousModel) else None)
         return GridController(grid, q.T)
-    except (KeyError, TypeError, ValueError, AttributeError) as exc:
-        why = str(exc) if isinstance(exc, ValueError) else "its Q-values are not a table"
-        raise _refuse(f"its discretization does not fit this system ({why})") from None
+    except ValueError as exc:
+        raise _refuse(f"its discretization does not fit this system ({exc})") from None
 
 
 def _network_policy(data: Any, system: System) -> Controller:

@@ -138,9 +138,9 @@ def make(spec: GymnasiumProblem, gym: Any) -> Any:
         raise SpecError([Issue(("problem", "id"), f"{spec.id} needs a package that is not "
                                                   f"installed: {exc}")]) from None
     except Exception as exc:  # the environment's constructor refused its arguments
-        where = ("problem", "kwargs") if spec.kwargs else ("problem", "id")
-        raise SpecError([Issue(where, f"gymnasium.make('{spec.id}'{_call_args(spec.kwargs)}) "
-                                      f"failed: {type(exc).__name__}: {exc}")]) from None
+        raise SpecError([Issue(_blamed(spec.kwargs),
+                               f"gymnasium.make('{spec.id}'{_call_args(spec.kwargs)}) failed: "
+                               f"{type(exc).__name__}: {exc}")]) from None
 
 
 @contextmanager
@@ -164,10 +164,13 @@ _TYPES: tuple[tuple[type, tuple[type, ...], str], ...] = (
 
 
 def _check_kwargs(spec: GymnasiumProblem, gym: Any, issues: IssueList) -> None:
-    """Each argument whose constructor default is a bool, string or number has that type."""
-    defaults = _parameters(gym, spec.id)
+    """Each argument whose constructor default is a bool, string or number has that type
+    (or is null)."""
+    defaults = _parameters(gym, spec.id) if spec.kwargs else {}
     for key, value in spec.kwargs.items():
         default = defaults.get(key)
+        if value is None:  # the constructor's own choice (FrozenLake's map_name: null)
+            continue
         for kind, allowed, words in _TYPES:
             if isinstance(default, kind):
                 if not isinstance(value, allowed) or (isinstance(value, bool)
@@ -398,14 +401,16 @@ def _initial(spec: GymnasiumProblem, env: Any, n: int, seed: int) -> np.ndarray:
         initial = np.asarray(isd, float).ravel()
         if (initial.shape != (n,) or not (initial >= 0).all()  # also NaN
                 or not abs(initial.sum() - 1.0) <= SUM_TOLERANCE):
-            where = ("problem", "kwargs") if spec.kwargs else ("problem", "id")
-            raise SpecError([Issue(where, f"{spec.id}'s initial_state_distrib is not a "
-                                          "distribution over its states (FrozenLake: its map "
-                                          "has no start tile S)")])
+            raise SpecError([Issue(_blamed(spec.kwargs),
+                                   f"{spec.id}'s initial_state_distrib is not a distribution "
+                                   "over its states (FrozenLake: its map has no start tile S)")])
         return initial
     seeds = np.random.default_rng(seed).integers(0, 2**31, RESET_SAMPLES)
-    with quiet():
-        starts = [int(env.reset(seed=int(s))[0]) for s in seeds]
+    try:
+        with quiet():
+            starts = [int(env.reset(seed=int(s))[0]) for s in seeds]
+    except Exception as exc:  # the environment's own code, run on the spec's arguments
+        raise failed(spec.id, spec.kwargs, "reset", exc) from None
     return np.bincount(starts, minlength=n)[:n] / RESET_SAMPLES
 
 
@@ -525,12 +530,11 @@ class GymnasiumSimulator(Model):
         """A ``SyncVectorEnv`` of ``count`` environments (-1: without Gymnasium's
         ``TimeLimit``), with the autoreset mode named."""
         gym = self._gym
-        where = ("problem", "kwargs") if self.kwargs else ("problem", "id")
         with quiet():
             return _Guarded(gym.vector.SyncVectorEnv(
                 [lambda: gym.make(self.id, max_episode_steps=max_episode_steps, **self.kwargs)]
                 * count, autoreset_mode=getattr(gym.vector.AutoresetMode, autoreset)),
-                self.id, where)
+                self.id, self.kwargs)
 
     def observations(self, batch: Any, count: int) -> np.ndarray:
         """A vector environment's batch of observations as (count, n) floats."""
@@ -587,10 +591,12 @@ class _Guarded:
     """A vector environment whose ``reset`` and ``step`` run ``quiet`` and whose failures (an
     argument the constructor took but ``step`` cannot use) are errors located at the spec."""
 
-    def __init__(self, env: Any, env_id: str, where: tuple[str, ...]):
-        self._env, self._id, self._where = env, env_id, where
+    def __init__(self, env: Any, env_id: str, kwargs: Mapping[str, Any]):
+        self._env, self._id, self._kwargs = env, env_id, kwargs
 
     def __getattr__(self, name: str) -> Any:
+        if name.startswith("_"):  # not the environment's (and no recursion before __init__)
+            raise AttributeError(name)
         return getattr(self._env, name)
 
     def reset(self, **kwargs: Any) -> Any:
@@ -604,9 +610,18 @@ class _Guarded:
             with quiet():
                 return getattr(self._env, method)(**kwargs)
         except Exception as exc:  # the environment's own code, run on the spec's arguments
-            raise SpecError([Issue(self._where, f"Gymnasium's {self._id} failed in its "
-                                                f"{method}() with {type(exc).__name__}")]
-                            ) from None
+            raise failed(self._id, self._kwargs, method, exc) from None
+
+
+def _blamed(kwargs: Mapping[str, Any]) -> tuple[str, str]:
+    """Where an environment's own failure points: its arguments, else its id."""
+    return ("problem", "kwargs") if kwargs else ("problem", "id")
+
+
+def failed(env_id: str, kwargs: Mapping[str, Any], method: str, exc: Exception) -> SpecError:
+    """An environment that failed in its ``method`` (its own code, on the spec's arguments)."""
+    return SpecError([Issue(_blamed(kwargs), f"Gymnasium's {env_id} failed in its {method}() "
+                                             f"with {type(exc).__name__}")])
 
 
 def _width(space: Any, gym: Any) -> int | None:

@@ -117,6 +117,15 @@ def check_actions(name: str, algorithm: DeepAlgorithm, model: Any, config: Any =
         "actions: use dqn or ppo")))
 
 
+def check_settings(name: str, algorithm: DeepAlgorithm, model: Any, config: Any) -> None:
+    """``check_actions``, and that the tuned settings for the model go with the given ones
+    (so that ``rlcli validate`` refuses what the solve would)."""
+    from .settings import tuned
+
+    check_actions(name, algorithm, model, config)
+    tuned(config, algorithm.tuned, model)
+
+
 def _check_finite(name: str, algorithm: DeepAlgorithm, model: FiniteMDP) -> None:
     if "discrete" not in algorithm.actions:
         raise SpecError(Issue(("solver", "algorithm"), (
@@ -333,11 +342,12 @@ def _forked(name: str, algorithm: DeepAlgorithm, model: Any, config: Any,
                 board=board)
     runs: dict[int, tuple[Trained, float]] = {}
 
-    def done(seed: int, run: tuple[Trained, float] | Died) -> None:
+    def done(seed: int, run: tuple[Trained, float] | Died | None) -> None:
         if isinstance(run, Died):
             raise SolverError(f"the process training seed {seed} died (exit code "
                               f"{run.exit_code}); out of memory?")
-        runs[seed] = run
+        if run is not None:  # None: not begun, a stop came first
+            runs[seed] = run
 
     def poll() -> None:
         if task.stop.reason() == "interrupted":
@@ -357,8 +367,12 @@ def _worker_stop() -> str | None:
     return "interrupted" if _JOB["board"].stop[0] else _JOB["stop"].reason()
 
 
-def _train_one(job: tuple[int, np.random.Generator]) -> tuple[Trained, float]:
+def _train_one(job: tuple[int, np.random.Generator]) -> tuple[Trained, float] | None:
+    """One seed's training in a worker; None when a stop came before it began (the seeds
+    not begun are skipped, as in one process)."""
     seed, rng = job
+    if _worker_stop() is not None:
+        return None
     flags = os.environ.get("XLA_FLAGS", "")
     if "--xla_cpu_multi_thread_eigen" not in flags:  # a worker is one core's: XLA on one thread
         os.environ["XLA_FLAGS"] = f"{flags} --xla_cpu_multi_thread_eigen=false".strip()
@@ -472,7 +486,7 @@ def deep_learner(name: str, config: type, algorithm: DeepAlgorithm, summary: str
         return solve(name, algorithm, model, settings, task)
 
     def check(model: Any, settings: Any, directory: Any = None) -> None:
-        check_actions(name, algorithm, model, settings)
+        check_settings(name, algorithm, model, settings)
 
     families = {"continuous", "simulator"} | ({"finite"} if "discrete" in algorithm.actions
                                               else set())

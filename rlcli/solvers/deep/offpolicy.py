@@ -26,7 +26,7 @@ from pydantic import Field
 from . import compiled, replay
 from .driver import Trained
 from .environment import AnyEnvironment
-from .settings import MAX_DEEP_STEPS, DeepConfig, Fraction, Network, Size
+from .settings import MAX_DEEP_STEPS, DeepConfig, Envs, Fraction, Network, Size
 
 Steps = Annotated[int, Field(ge=0, le=MAX_DEEP_STEPS, strict=True)]
 
@@ -46,7 +46,7 @@ class OffPolicyConfig(DeepConfig):
     train_frequency: Size = Field(
         1, description="Environment steps (of all envs at once) between training rounds.")
     gradient_steps: Size = Field(1, description="Updates per training round.")
-    envs: Annotated[int, Field(ge=1, le=4096, strict=True)] = Field(
+    envs: Envs = Field(
         1, description="Parallel environments.")
 
 

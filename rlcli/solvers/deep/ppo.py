@@ -49,7 +49,7 @@ from ..base import Budget
 from . import compiled
 from .driver import DeepAlgorithm, Trained
 from .environment import AnyEnvironment
-from .settings import DeepConfig, Network, Size
+from .settings import DeepConfig, Envs, Network
 
 
 class ClippedSurrogate(Strict):
@@ -90,8 +90,9 @@ class Config(DeepConfig, ClippedSurrogate):
     algorithm: Literal["ppo"]
     network: Network = Field(default_factory=lambda: Network.model_validate({}),
                              description="The actor's and the critic's hidden layers.")
-    envs: Size = Field(8, description="Parallel environments.")
-    rollout_steps: Size = Field(128, description="Steps each environment runs per update.")
+    envs: Envs = Field(8, description="Parallel environments.")
+    rollout_steps: Annotated[int, Field(ge=1, le=100_000, strict=True)] = Field(
+        128, description="Steps each environment runs per update.")
     minibatch: Annotated[int, Field(ge=1, strict=True)] = Field(
         256, description="Samples per Adam step (the update's envs × rollout_steps if fewer).")
     learning_rate: Schedule = Field(  # type: ignore[assignment]

@@ -11,10 +11,12 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import Field
+from pydantic import Field, ValidationError
 
 from ...defaults import EVALUATION_EPISODES
+from ...errors import Issue, SpecError
 from ...spec import Real, Strict
+from ...validation import issues_from
 from ..base import MAX_SEEDS, Anytime
 
 Positive = Annotated[Real, Field(gt=0.0)]
@@ -22,6 +24,7 @@ Fraction = Annotated[Real, Field(gt=0.0, le=1.0)]
 # A count the deep learners allocate memory for (replay buffers, batches, environments,
 # evaluation episodes): bounded, where ``spec.Count`` is not.
 Size = Annotated[int, Field(ge=1, le=10**6, strict=True)]
+Envs = Annotated[int, Field(ge=1, le=4096, strict=True)]  # environments stepped side by side
 MAX_DEEP_STEPS = 10**8
 
 
@@ -69,4 +72,12 @@ def tuned(config: Any, table: dict[str, dict[str, Any]], model: Any) -> Any:
     entry = table.get(kind, table.get("*", {}))
     given = config.model_dump(exclude_unset=True)
     values = {k: v for k, v in entry.items() if k not in given}
-    return type(config).model_validate({**given, **values}) if values else config
+    if not values:
+        return config
+    try:
+        return type(config).model_validate({**given, **values})
+    except ValidationError as exc:  # a given key that does not go with a tuned one
+        issues = issues_from(exc, {**given, **values}, type(config))
+        raise SpecError([Issue(("solver", *i.path), f"{i.message} (with the tuned settings "
+                               f"for '{kind}': {', '.join(sorted(values))}; give the other "
+                               "keys too)") for i in issues]) from None

@@ -58,12 +58,15 @@ class Config(GradientConfig, CriticRate, ClippedSurrogate):
                           "took 7× longer than one minibatch per epoch and learned less.")
 
     # The network policy's keys, where this policy is learnt instead.
+    # (`network` itself makes a finite MDP's ppo the network learner: it is misplaced on lqr.)
     misplaced_keys: ClassVar[dict[str, str]] = {
-        key: f"{key} sets up a network policy, which ppo trains on a continuous system, or on "
-             "a finite MDP's one-hot states if you add network: to train a network; here it "
-             "learns a softmax (finite MDP) or linear-Gaussian (lqr) policy"
-        for key in ("network", "envs", "rollout_steps", "value_coef", "log_std_init",
-                    "discount", "evaluation_episodes")}
+        "network": "network sets up a network policy, which ppo trains on a continuous system "
+                   "or a finite MDP; on lqr it learns a linear-Gaussian policy",
+        **{key: f"{key} sets up a network policy, which ppo trains on a continuous system, or "
+                "on a finite MDP's one-hot states if you add network: to train a network; "
+                "here it learns a softmax (finite MDP) or linear-Gaussian (lqr) policy"
+           for key in ("envs", "rollout_steps", "value_coef", "log_std_init", "discount",
+                       "evaluation_episodes")}}
 
 
 def surrogate_weights(ratio: np.ndarray, advantages: np.ndarray, clip: float) -> np.ndarray:
@@ -137,7 +140,7 @@ def _check(model: Any, config: Any, directory: Any) -> None:
     if not isinstance(config, NetworkConfig):
         _POLICY_GRADIENT.check(model, config, directory)  # type: ignore[misc]
         return
-    deep.check_actions("ppo", NETWORK_PPO, model, config)
+    deep.check_settings("ppo", NETWORK_PPO, model, config)
     if "log_std_init" in config.model_fields_set and (model.family == "finite"
                                                       or model.discrete):
         raise SpecError(Issue(("solver", "log_std_init"), (
