@@ -112,15 +112,23 @@ def validate_spec(data: dict[str, Any], source: Source) -> RunSpec:
 
 
 def _solved_family_of(data: dict[str, Any], problem: Any) -> str | None:
-    """The family of the model the solver will see (``solved_family``), from the validated
-    problem, else the kind's own; None when the kind is not known."""
-    if data.get("discretize") is not None:
-        return "finite"
-    if problem is not None:
-        return PROBLEMS[problem.kind].model_family(problem)
+    """``solved_family`` of a spec being validated: from its validated problem, else from the
+    kind's own family; None when the kind is not known."""
     section = data.get("problem")
-    kind = section.get("kind") if isinstance(section, dict) else None
-    return PROBLEMS[kind].family if isinstance(kind, str) and kind in PROBLEMS else None
+    kind = problem.kind if problem is not None else (
+        section.get("kind") if isinstance(section, dict) else None)
+    if not (isinstance(kind, str) and kind in PROBLEMS):
+        return None
+    return _family(kind, problem, data.get("discretize") is not None)
+
+
+def _family(kind: str, problem: Any, discretized: bool) -> str:
+    """The model family the solver sees: a discretized continuous problem is a finite MDP;
+    else the kind's (of this ``problem`` where it is known)."""
+    if discretized:
+        return "finite"
+    entry = PROBLEMS[kind]
+    return entry.family if problem is None else entry.model_family(problem)
 
 
 def with_default_solver(data: dict[str, Any]) -> dict[str, Any]:
@@ -233,9 +241,7 @@ def _replace_solver(data: dict[str, Any], source: Source, algorithm: str) -> Non
 
 def solved_family(run: RunSpec) -> str:
     """The model family the solver sees: a discretized continuous problem is a finite MDP."""
-    if run.discretize is not None:
-        return "finite"
-    return PROBLEMS[run.problem.kind].model_family(run.problem)
+    return _family(run.problem.kind, run.problem, run.discretize is not None)
 
 
 SIMULATOR_ONLY = ("is a simulator (an environment run through its own step, with no model to "

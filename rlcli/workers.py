@@ -131,7 +131,7 @@ def _serve(conn: Any, work: Callable[[Any], Any], parent: int) -> None:
     """A worker's life: ``work`` each job sent until told to leave (module docstring)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    signal.pthread_sigmask(signal.SIG_UNBLOCK, _HELD)  # held since the fork: now ignored
+    _unhold()  # held since the fork: now ignored
     _die_with_parent()
     if os.getppid() != parent:  # it died before the kernel was asked to tell
         return
@@ -162,11 +162,18 @@ _HELD = {signal.SIGINT, signal.SIGTERM}
 
 @contextlib.contextmanager
 def _signals_held() -> Iterator[None]:
-    """SIGINT and SIGTERM held (delivered when this ends) in this thread."""
-    signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
+    """SIGINT and SIGTERM held (delivered when this ends) in this thread, where the system
+    can hold them (not on Windows)."""
+    if hasattr(signal, "pthread_sigmask"):
+        signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
     try:
         yield
     finally:
+        _unhold()
+
+
+def _unhold() -> None:
+    if hasattr(signal, "pthread_sigmask"):
         signal.pthread_sigmask(signal.SIG_UNBLOCK, _HELD)
 
 
