@@ -247,3 +247,17 @@ def test_a_sigterm_stops_a_ray_comparison_and_writes_what_finished(tmp_path: Pat
     assert data["interrupted"] is True
     assert "Traceback" not in err and "SIGTERM received" not in err
     no_process_left(process.pid)
+
+
+def test_no_worker_outlives_a_killed_comparison(tmp_path: Path) -> None:
+    """kill -9 gives the command no chance to stop its workers: the kernel does
+    (PR_SET_PDEATHSIG, Linux), where they would otherwise train to the end unseen."""
+    if not sys.platform.startswith("linux"):
+        pytest.skip("the parent-death signal is Linux's")
+    (tmp_path / "spec.yaml").write_text(SLOW_LEARNER.replace("seeds: 2", "seeds: 1"),
+                                        encoding="utf-8")
+    (tmp_path / "study.yaml").write_text(SLOW_COMPARISON, encoding="utf-8")
+    process = in_a_group(tmp_path, "compare", "study.yaml", "--jobs", "2", "--quiet")
+    signal_after(process, 6.0, signal.SIGKILL, "parent")
+    process.communicate(timeout=30)
+    no_process_left(process.pid)
