@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BeforeValidator, Field
+from pydantic import AfterValidator, BeforeValidator, Field
 
 from .spec import Real, Strict
 
@@ -73,6 +73,16 @@ RateSchedule = Annotated[
     BeforeValidator(bare_number, json_schema_input_type=float | ConstantSchedule
                     | LinearSchedule | ExponentialSchedule | VisitsSchedule),
 ]
+
+
+def _positive_step(schedule: Any) -> Any:
+    """A step size learns only where it is > 0: every value it takes, start and end."""
+    return check_range(schedule, 0.0, float("inf"), open_low=True, what="learning_rate")
+
+
+# A step size of a gradient learner (the policy gradients', the network ppo's): a number or a
+# schedule, > 0 throughout.
+StepSize = Annotated[Schedule, AfterValidator(_positive_step)]
 
 
 def value(schedule: Any, k: float, total: float) -> float:

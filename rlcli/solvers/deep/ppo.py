@@ -43,7 +43,7 @@ import numpy as np
 from pydantic import Field, field_validator
 
 from ...networks import mlp
-from ...schedules import ConstantSchedule, Schedule, check_range
+from ...schedules import ConstantSchedule, Schedule, StepSize, check_range
 from ...spec import Real, Strict
 from ..base import Budget
 from . import compiled
@@ -95,7 +95,7 @@ class Config(DeepConfig, ClippedSurrogate):
         128, description="Steps each environment runs per update.")
     minibatch: Annotated[int, Field(ge=1, strict=True)] = Field(
         256, description="Samples per Adam step (the update's envs × rollout_steps if fewer).")
-    learning_rate: Schedule = Field(  # type: ignore[assignment]
+    learning_rate: StepSize = Field(  # type: ignore[assignment]
         ConstantSchedule(kind="constant", value=3e-4),
         description="Adam's step size: a number or a schedule over the updates.")
     max_grad_norm: Annotated[Real, Field(gt=0.0)] | None = Field(
@@ -118,11 +118,6 @@ class Config(DeepConfig, ClippedSurrogate):
             "episodes": "the budget is `steps`",
             "optimizer": "the optimizer is Adam",
         }.items()}
-
-    @field_validator("learning_rate")
-    @classmethod
-    def _rate_range(cls, v: Any) -> Any:
-        return check_range(v, 0.0, float("inf"), open_low=True, what="learning_rate")
 
 
 TUNED: dict[str, dict[str, Any]] = {

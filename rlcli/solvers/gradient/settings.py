@@ -11,10 +11,10 @@ from __future__ import annotations
 
 from typing import Annotated, Any, Literal
 
-from pydantic import BeforeValidator, Field, field_validator
+from pydantic import BeforeValidator, Field
 
 from ...defaults import EPISODES, MAX_STEPS
-from ...schedules import ConstantSchedule, LinearSchedule, Schedule, check_range
+from ...schedules import ConstantSchedule, LinearSchedule, StepSize
 from ...spec import FinitePolicy, Matrix, Real, Strict, Vector
 from ..base import Budget, EpisodicConfig
 
@@ -120,7 +120,7 @@ class GradientConfig(EpisodicConfig):
         64, description="Episodes sampled in parallel per update (the batch D of (3.152)). "
                         "Larger batches cost less per episode (one update each) and give "
                         "better estimates; smaller ones give more updates per budget.")
-    learning_rate: Schedule | None = Field(
+    learning_rate: StepSize | None = Field(
         None,
         description="Step size α of the actor (3.133): a number or a schedule over the budget; "
                     "for `natural`, the KL divergence of each update. Default 0.05 for `sgd` "
@@ -133,13 +133,6 @@ class GradientConfig(EpisodicConfig):
     actor: Actor | None = Field(
         None, description="The parameterized policy; default softmax on a finite MDP, "
                           "gaussian on lqr (dpg: linear).")
-
-    @field_validator("learning_rate")
-    @classmethod
-    def _rate_range(cls, v: Any) -> Any:
-        if v is None:
-            return v
-        return check_range(v, 0.0, float("inf"), open_low=True, what="learning_rate")
 
     def with_defaults(self, lq: bool) -> GradientConfig:
         """The settings with the defaults of the model's kind filled in: on lqr (``lq``) the
