@@ -30,7 +30,7 @@ import numpy as np
 from pydantic import Field, PrivateAttr
 
 from .errors import IssueList, did_you_mean
-from .files import read_at_most
+from .files import open_regular, read_at_most
 from .spec import Strict
 
 SUFFIXES = (".npy", ".npz", ".csv")
@@ -129,7 +129,7 @@ class Reader:
         try:
             if suffix == ".csv":
                 return self._csv(read_at_most(path, self._limit()))
-            with path.open("rb") as f:
+            with open_regular(path) as f:
                 return self._npy(f, "") if suffix == ".npy" else self._npz(f)
         except (OSError, ValueError, EOFError, zipfile.BadZipFile, RuntimeError,
                 NotImplementedError) as exc:  # zipfile: an encrypted member, an unknown method

@@ -9,18 +9,25 @@ import json
 import os
 import stat
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
+
+
+def open_regular(path: Path) -> BinaryIO:
+    """``path`` opened for reading in binary, if it is a regular file (OSError if not).
+    Callers refuse what is not a regular file first, with their own words; one swapped for a
+    pipe since is opened without waiting for a writer and refused here."""
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    f = os.fdopen(fd, "rb")
+    if not stat.S_ISREG(os.fstat(fd).st_mode):
+        f.close()
+        raise OSError(f"{path} is not a regular file")
+    return f
 
 
 def read_at_most(path: Path, limit: int) -> bytes | None:
-    """The bytes of ``path`` if it holds at most ``limit`` of them, else None; at most
-    ``limit + 1`` bytes are read. Callers refuse what is not a regular file first, with their
-    own words; one swapped for a pipe since is opened without waiting for a writer and refused
-    here (OSError)."""
-    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
-    with os.fdopen(fd, "rb") as f:
-        if not stat.S_ISREG(os.fstat(fd).st_mode):
-            raise OSError(f"{path} is not a regular file")
+    """The bytes of regular file ``path`` (``open_regular``) if it holds at most ``limit`` of
+    them, else None; at most ``limit + 1`` bytes are read."""
+    with open_regular(path) as f:
         raw = f.read(limit + 1)
     return raw if len(raw) <= limit else None
 
