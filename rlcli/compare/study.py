@@ -14,6 +14,7 @@ import hashlib
 import itertools
 import json
 import math
+from collections.abc import Iterable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Annotated, Any
@@ -230,8 +231,10 @@ def _variant(spec: str, solver: str | None, sets: list[str], distinct: list[str]
     variant = Variant(problem, name, spec, algorithm, tuple(sets), seed_values,
                       {**(loaded.spec.expect or {}), **(expect or {})}, key)
     reads = tuple(dict.fromkeys(_files(normalized_spec(loaded))))
-    tasks = tuple(Trial(0, i, s, spec, tuple(sets), solver, algorithm, cache_key(loaded, s),
-                       reads) for i, s in enumerate(seed_values))
+    digests = file_digests(loaded, reads)  # read once, not once a seed
+    tasks = tuple(Trial(0, i, s, spec, tuple(sets), solver, algorithm,
+                        cache_key(loaded, s, digests), reads)
+                  for i, s in enumerate(seed_values))
     return replace(variant, tasks=tasks)
 
 
@@ -268,18 +271,25 @@ def normalized_spec(loaded: Loaded, seed: int | None = None) -> dict[str, Any]:
     return run.model_dump(mode="json", warnings=False)
 
 
-def cache_key(loaded: Loaded, seed: int) -> str:
+def cache_key(loaded: Loaded, seed: int, digests: dict[str, str | None] | None = None) -> str:
     """A hash of the normalized spec (every default filled in, overrides applied) with this
-    seed, the contents of the arrays it reads, and the code that computes the result: rlcli's
-    own source files and the versions of the libraries its numbers depend on."""
+    seed, the contents of the arrays it reads (``digests``, from ``file_digests``, where the
+    caller has them for every seed), and the code that computes the result: rlcli's own source
+    files and the versions of the libraries its numbers depend on."""
     spec = normalized_spec(loaded, seed)
-    files = {}
-    for name in _files(spec):
-        where = (loaded.directory or Path()) / name
-        files[name] = hashlib.sha256(where.read_bytes()).hexdigest() if where.is_file() else None
+    files = file_digests(loaded, _files(spec)) if digests is None else digests
     text = json.dumps({"code": code_fingerprint(), "spec": spec, "files": files},
                       sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+
+def file_digests(loaded: Loaded, names: Iterable[str]) -> dict[str, str | None]:
+    """The SHA-256 of each file the spec reads, by the name it gives (None: not a file)."""
+    out = {}
+    for name in names:
+        where = (loaded.directory or Path()) / name
+        out[name] = hashlib.sha256(where.read_bytes()).hexdigest() if where.is_file() else None
+    return out
 
 
 # The libraries whose versions change rlcli's numbers (a result cached under one is not another's).
