@@ -90,7 +90,7 @@ def run(jobs: Sequence[Job], workers: int, work: Callable[[Job], Done],
                     started[started.index(worker)] = worker = _Worker(context, work)
                 feed(worker)
     finally:
-        with _signals_held():  # a second Ctrl-C here must not leave a busy worker running
+        with signals_held():  # a second Ctrl-C here must not leave a busy worker running
             for worker in sorted(started, key=lambda w: w not in busy):  # busy ones first
                 worker.end(busy=worker in busy)
 
@@ -102,7 +102,7 @@ class _Worker(Generic[Done]):
         self.conn, child = context.Pipe()
         self.process = context.Process(target=_serve, args=(child, work, os.getpid()),
                                        daemon=True)
-        with _signals_held():  # until the child ignores them, a signal there is held
+        with signals_held():  # until the child ignores them, a signal there is held
             self.process.start()
         child.close()
 
@@ -161,7 +161,7 @@ _HELD = {signal.SIGINT, signal.SIGTERM}
 
 
 @contextlib.contextmanager
-def _signals_held() -> Iterator[None]:
+def signals_held() -> Iterator[None]:
     """SIGINT and SIGTERM held (delivered when this ends) in this thread, where the system
     can hold them (not on Windows)."""
     if hasattr(signal, "pthread_sigmask"):

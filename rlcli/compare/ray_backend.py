@@ -33,6 +33,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..errors import Issue, RlcliError, SpecError
 from ..files import read_at_most
+from ..workers import signals_held
 from .runner import OnDone, Outcome, execute
 from .study import Trial
 
@@ -105,7 +106,13 @@ def _start(ray: ModuleType, jobs: int, address: str | None) -> bool:
         if reason is not None:
             raise _cannot_connect(flag, reason)
     try:
-        with _keeping_signal_handlers():
+        # Ray's processes (raylet, its object store, the workers) are started here, in the
+        # command's process group, and inherit the signals held: a SIGTERM to the group (a CI
+        # job cancelled, `timeout`) reaches the command only, which stops the runs and shuts
+        # Ray down. Had it reached the raylet too, the command died with the object store
+        # (exit 1, the output lost: 2 runs of 10, measured). The price: ray.shutdown waits ~3 s
+        # longer, for processes that no longer take SIGTERM, before it kills them.
+        with signals_held(), _keeping_signal_handlers():
             ray.init(**options)
     except Exception as exc:
         if address is None:  # the machine's trouble (no room in /tmp, ...), not the input's
