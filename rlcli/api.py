@@ -32,7 +32,7 @@ from .solvers.checks import (
     initial_values,
 )
 from .solvers.kernels import avoiding_states
-from .solvers.registry import SOLVERS, default_algorithm
+from .solvers.registry import SOLVERS, default_algorithm, entries, entry_for, entry_of
 from .spec import RunSpec
 from .validation import issues_from
 
@@ -103,7 +103,7 @@ def validate_spec(data: dict[str, Any], source: Source) -> RunSpec:
     given = data.get("solver")
     section: dict[str, Any] = given if isinstance(given, dict) else {}
     solver = _section(
-        data, "solver", "algorithm", lambda name: SOLVERS[name].config_of(family, section),
+        data, "solver", "algorithm", lambda name: entry_for(name, family, section).config,
         list(SOLVERS), issues
     )
     if issues or run is None:
@@ -176,7 +176,7 @@ def schema_model() -> type[BaseModel]:
     from pydantic import Field, create_model
 
     kinds = tuple(kind.spec for kind in PROBLEMS.values())
-    configs = tuple(c for entry in SOLVERS.values() for c in entry.configs)
+    configs = tuple(entry.config for entry in entries())
     problem: Any = Annotated[Union[kinds], Field(discriminator="kind")]  # noqa: UP007
     # Not discriminated by `algorithm`: ppo has two settings models, for two kinds of policy.
     solver: Any = Union[configs] | None  # noqa: UP007
@@ -230,13 +230,18 @@ def _replace_solver(data: dict[str, Any], source: Source, algorithm: str) -> Non
     key another solver accepts is dropped, so one ``--set`` serves every solver compared)."""
     given = data.get("solver")
     old: dict[str, Any] = given if isinstance(given, dict) else {}
-    entry = SOLVERS.get(algorithm)
-    known = {k for e in SOLVERS.values() for c in e.configs for k in c.model_fields}
-    takes = set() if entry is None else {k for c in entry.configs for k in c.model_fields}
+    known = {k for e in entries() for k in e.config.model_fields}
+    takes = {k for e in entries() if e.name == algorithm for k in e.config.model_fields}
     typed = {k for k in old if ("solver", k) in source.overrides or ("solver",) in source.overrides}
     keep = {k: v for k, v in old.items() if k in takes or (k in typed and k not in known)}
     data["solver"] = {**keep, "algorithm": algorithm}
     source.overrides[("solver", "algorithm")] = f"--solver {algorithm}"
+
+
+def _solving(family: str, horizon: str | None = None) -> list[str]:
+    """The solvers' names that solve a model of ``family`` (and ``horizon``), each once."""
+    return list(dict.fromkeys(e.name for e in entries() if family in e.families
+                              and (horizon is None or horizon in e.horizons)))
 
 
 def solved_family(run: RunSpec) -> str:
@@ -271,7 +276,7 @@ def _not_discretized(kind: str, family: str) -> str:
 
 
 def _check_solver_fits(run: RunSpec, source: Source) -> None:
-    entry = None if run.solver is None else SOLVERS[run.solver.algorithm]
+    entry = None if run.solver is None else entry_of(run.solver)
     horizon = "infinite" if getattr(run.problem, "horizon", "infinite") == "infinite" else "finite"
     issues = []
     own = PROBLEMS[run.problem.kind].model_family(run.problem)
@@ -287,10 +292,9 @@ def _check_solver_fits(run: RunSpec, source: Source) -> None:
         issues.append(Issue(("solver", "algorithm"), (
             f"{entry.name} does not solve a discretized problem (a finite MDP on the grid); "
             "remove discretize: to design on the system itself, or use "
-            + " or ".join(e.name for e in SOLVERS.values() if "finite" in e.families
-                          and "infinite" in e.horizons))))
+            + " or ".join(_solving("finite", "infinite")))))
     elif family not in entry.families:
-        fits = [e.name for e in SOLVERS.values() if family in e.families]
+        fits = _solving(family)
         issues.append(
             Issue(
                 ("solver", "algorithm"),
@@ -299,11 +303,7 @@ def _check_solver_fits(run: RunSpec, source: Source) -> None:
             )
         )
     elif horizon not in entry.horizons:
-        fits = [
-            e.name
-            for e in SOLVERS.values()
-            if horizon in e.horizons and family in e.families
-        ]
+        fits = _solving(family, horizon)
         issues.append(
             Issue(
                 ("solver", "algorithm"),
@@ -357,7 +357,7 @@ def prepare(loaded: Loaded, *, simulating: bool = False,
         with np.errstate(over="ignore", invalid="ignore"):
             model = PROBLEMS[spec.problem.kind].build(spec.problem, spec.seed)
         if simulating and model.family in SYSTEM_FAMILIES:
-            entry = SOLVERS.get(spec.solver.algorithm) if spec.solver is not None else None
+            entry = entry_of(spec.solver) if spec.solver is not None else None
             if entry is not None and entry.check is not None and spec.discretize is None:
                 entry.check(model, spec.solver, loaded.directory)  # what validate refuses
             return _simulated_system(loaded, model, policy_file)
@@ -367,7 +367,7 @@ def prepare(loaded: Loaded, *, simulating: bool = False,
             from .discretize import discretize
 
             model = discretize(model, spec.discretize)
-        entry = SOLVERS.get(spec.solver.algorithm)
+        entry = entry_of(spec.solver)
         if not simulating and entry is not None and entry.check is not None:
             entry.check(model, spec.solver, loaded.directory)
         if model.family in SYSTEM_FAMILIES:
@@ -398,7 +398,7 @@ def _spec_policy(loaded: Loaded, model: FiniteMDP) -> np.ndarray | None:
     if policy is None:
         return None
     if model.discretization is not None and policy.kind in ("linear", "bang_bang", "zero"):
-        if SOLVERS[loaded.spec.solver.algorithm].needs_policy:
+        if entry_of(loaded.spec.solver).needs_policy:
             raise SpecError([Issue(("policy", "kind"), (
                 f"{loaded.spec.solver.algorithm} evaluates a policy of the discretized problem "
                 "(uniform, deterministic, stochastic or a result's), not a controller of the "
@@ -417,7 +417,7 @@ def _checked(loaded: Loaded, model: FiniteMDP) -> Prepared:
     """What a solver needs of a finite MDP: its policy, initial values, a well-posed problem."""
     spec = loaded.spec
     policy = _spec_policy(loaded, model)
-    entry = SOLVERS[spec.solver.algorithm]
+    entry = entry_of(spec.solver)
     settings = spec.solver
     V0 = initial_values(model, settings.initial_values) if isinstance(settings, ExactConfig) else None
     ensure_stages_fit(model)
@@ -548,7 +548,7 @@ def solve(
     start = time.perf_counter()
     prepared = prepare(loaded)
     settings = loaded.spec.solver
-    entry = SOLVERS[settings.algorithm]
+    entry = entry_of(settings)
     if time_limit is None and isinstance(settings, Anytime):
         time_limit = settings.time_limit
     stop = stop or StopSignal()

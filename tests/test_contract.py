@@ -14,8 +14,8 @@ import pytest
 
 from rlcli.api import load, schema_model, with_default_solver
 from rlcli.problems import PROBLEMS
-from rlcli.solvers.base import Solution, Task
-from rlcli.solvers.registry import SOLVERS
+from rlcli.solvers.base import Solution, SolverEntry, Task
+from rlcli.solvers.registry import SOLVERS, entries, entry_of
 
 ROOT = Path(__file__).resolve().parent.parent
 README = (ROOT / "README.md").read_text(encoding="utf-8")
@@ -28,16 +28,16 @@ def tag(model: type, field: str) -> str:
     return str(value)
 
 
-@pytest.mark.parametrize("name", list(SOLVERS))
-def test_every_solver_is_whole(name: str) -> None:
-    entry = SOLVERS[name]
-    assert entry.name == name and tag(entry.config, "algorithm") == name
+@pytest.mark.parametrize("entry", entries(), ids=lambda e: f"{e.name}-{e.learner}")
+def test_every_solver_is_whole(entry: SolverEntry) -> None:
+    name = entry.name
+    assert tag(entry.config, "algorithm") == name
     # the families the kinds build (the gymnasium kind's simulators among them)
     families = {k.family for k in PROBLEMS.values()} | {"simulator"}
     assert entry.families and entry.families <= families
     assert entry.horizons and entry.horizons <= {"infinite", "finite"}
-    assert any(spec.solver is not None and spec.solver.algorithm == name for spec in EXAMPLES), \
-        f"no example spec runs {name}"
+    assert any(spec.solver is not None and entry_of(spec.solver) is entry for spec in EXAMPLES), \
+        f"no example spec runs {name} ({entry.learner})"
     assert f'"const": "{name}"' in SCHEMA or f'"{name}"' in SCHEMA
     assert re.search(rf"^\| `{name}` \|", README, re.M), f"no README solver row for {name}"
 

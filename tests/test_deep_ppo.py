@@ -411,6 +411,7 @@ def test_each_ppo_has_its_own_settings_and_the_schema_shows_both() -> None:
     softmax/linear-Gaussian learner's."""
     from rlcli.api import load, schema_model
     from rlcli.solvers.gradient import ppo as gradient_ppo
+    from rlcli.solvers.registry import entry_of
 
     pendulum = load({"problem": {"kind": "pendulum"}, "solver": {"algorithm": "ppo"}})
     lake = load({"problem": {"kind": "gridworld", "preset": "frozen_lake_4x4"},
@@ -419,6 +420,9 @@ def test_each_ppo_has_its_own_settings_and_the_schema_shows_both() -> None:
                      "solver": {"algorithm": "ppo", "network": {"hidden": [16]}}})
     assert type(pendulum.spec.solver) is deep_ppo.Config is type(lake_net.spec.solver)
     assert type(lake.spec.solver) is gradient_ppo.Config
+    # the dispatcher runs the learner whose settings these are
+    assert entry_of(pendulum.spec.solver) is deep_ppo.ENTRY is entry_of(lake_net.spec.solver)
+    assert entry_of(lake.spec.solver) is gradient_ppo.ENTRY
     assert (pendulum.spec.solver.minibatch, pendulum.spec.solver.learning_rate.value) == \
         (256, 3e-4)
     assert lake.spec.solver.minibatch == 2048
@@ -426,3 +430,29 @@ def test_each_ppo_has_its_own_settings_and_the_schema_shows_both() -> None:
                 for name, d in schema_model().model_json_schema()["$defs"].items()
                 if d.get("properties", {}).get("algorithm", {}).get("const") == "ppo"}
     assert sorted(defaults.values()) == [256, 2048], defaults
+
+
+def test_the_path_from_the_dispatcher_to_the_loss_is_three_files(monkeypatch: Any) -> None:
+    """Issue 19 §4: a reader followed deep PPO from its registry line to its loss through 11
+    files. Now the registry names `deep.ppo` (NETWORK_LEARNERS) and the call from the
+    dispatcher (`rlcli.api`) to the loss passes through the driver, `compiled.train_loop` and
+    `deep/ppo.py` only: with registry.py, four files."""
+    import traceback
+
+    stacks: list[set[str]] = []
+    mlp = deep_ppo.mlp
+
+    def spy(*args: Any, **kwargs: Any) -> Any:
+        frames = [f for f in traceback.extract_stack() if "/rlcli/" in f.filename]
+        if any(f.name == "loss" for f in frames):
+            below = frames[[f.filename.endswith("api.py") for f in frames].index(True) + 1:]
+            stacks.append({f.filename.split("/rlcli/")[-1] for f in below})
+        return mlp(*args, **kwargs)
+
+    monkeypatch.setattr(deep_ppo, "mlp", spy)
+    rlcli.solve(SPECS / "cartpole_ppo.yaml",
+                overrides=["solver.steps=256", "solver.seeds=1", "solver.envs=1",
+                           "solver.rollout_steps=128", "solver.epochs=1",
+                           "solver.evaluation_episodes=1"])
+    assert stacks and stacks[0] == {"solvers/deep/driver.py", "solvers/deep/compiled.py",
+                                    "solvers/deep/ppo.py"}

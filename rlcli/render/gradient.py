@@ -19,10 +19,9 @@ from .chart import line_chart
 
 def is_gradient(result: Result) -> bool:
     """Whether the result is a policy-gradient learner's."""
-    from ..solvers.registry import SOLVERS
+    from ..solvers.registry import entry_of
 
-    entry = SOLVERS.get(result.spec.solver.algorithm)
-    return entry is not None and entry.learner == "gradient"
+    return result.spec.solver is not None and entry_of(result.spec.solver).learner == "gradient"
 
 
 def render(result: Result, console: Console) -> None:

@@ -9,7 +9,7 @@ A solver module defines a pydantic ``Config`` (its ``solver:`` section, with
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Mapping
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Protocol
@@ -152,20 +152,6 @@ class SolverEntry:
     # check(model, config, spec_directory): what the settings need of the model, raised as a
     # SpecError with paths into the spec; ``rlcli.api.prepare`` calls it, so validate finds it.
     check: Callable[[Any, Any, Any], None] | None = None
-    # One name, two learners (ppo: softmax / linear-Gaussian policies, or network policies):
-    # config_for(family, solver section) is the settings model for a model of that family
-    # (None: not known), one of ``config`` and ``other_configs``.
-    config_for: Callable[[str | None, Mapping[str, Any]], type[BaseModel]] | None = None
-    other_configs: tuple[type[BaseModel], ...] = ()
-
-    def config_of(self, family: str | None, section: Mapping[str, Any]) -> type[BaseModel]:
-        """The settings model of a solver section for a model of ``family``."""
-        return self.config if self.config_for is None else self.config_for(family, section)
-
-    @property
-    def configs(self) -> tuple[type[BaseModel], ...]:
-        """Every settings model the solver takes."""
-        return (self.config, *self.other_configs)
 
 
 FINITE = frozenset({"finite"})

@@ -3,6 +3,9 @@ contract tests all read it, so adding a solver is one module plus one line here.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any
+
 from ..lazy import LazyRegistry
 from .base import SolverEntry
 
@@ -38,6 +41,36 @@ SOLVERS: LazyRegistry[SolverEntry] = LazyRegistry(
         "ddpg": ("deep.ddpg", "ENTRY"),
     },
 )
+
+# One name, two learners: with network policies, a solver above is a learner of its own
+# (rlcli.solvers.deep), on continuous systems, simulators, and finite MDPs whose solver section
+# gives `network:` — the dispatcher picks it by the model family (`entry_for`).
+NETWORK_LEARNERS: LazyRegistry[SolverEntry] = LazyRegistry(
+    __package__, {"ppo": ("deep.ppo", "ENTRY")})
+
+NETWORK_FAMILIES = ("continuous", "simulator")
+
+
+def entry_for(name: str, family: str | None, section: Mapping[str, Any]) -> SolverEntry:
+    """The learner that solves ``name`` on a model of ``family`` (None: not known) with these
+    solver settings (the solver section as given)."""
+    if name in NETWORK_LEARNERS and (family in NETWORK_FAMILIES
+                                     or (family == "finite" and "network" in section)):
+        return NETWORK_LEARNERS[name]
+    return SOLVERS[name]
+
+
+def entry_of(settings: Any) -> SolverEntry:
+    """The entry whose validated settings these are (``entry_for(...).config``)."""
+    name = settings.algorithm
+    if name in NETWORK_LEARNERS and isinstance(settings, NETWORK_LEARNERS[name].config):
+        return NETWORK_LEARNERS[name]
+    return SOLVERS[name]
+
+
+def entries() -> list[SolverEntry]:
+    """Every learner and solver, both of a name with two."""
+    return [*SOLVERS.values(), *NETWORK_LEARNERS.values()]
 
 
 def default_algorithm(family: object, horizon: object, discount: object = None) -> str:

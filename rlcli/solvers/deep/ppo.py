@@ -1,8 +1,8 @@
 """PPO with neural policies — Algorithm 5 of the reference chapter (§3.4.10; Schulman et al.
 2017) with GAE(λ) (3.169)–(3.171) (Schulman et al. 2016), as one compiled loop (the PureJaxRL
-layout: Lu et al. 2022): the ``ppo`` algorithm's solve on a continuous system, a Gymnasium
-simulator, or a finite MDP given ``network:`` (``rlcli.solvers.gradient.ppo`` routes there; its
-softmax and linear-Gaussian policies on finite MDPs and lqr are its own).
+layout: Lu et al. 2022): the ``ppo`` algorithm on a continuous system, a Gymnasium simulator,
+or a finite MDP given ``network:`` (the registry's ``NETWORK_LEARNERS``; ``ppo``'s softmax
+and linear-Gaussian policies on finite MDPs and lqr are ``rlcli.solvers.gradient.ppo``).
 
 Per update, from the parameters θ_old:
 
@@ -37,17 +37,19 @@ measured (``log_std_init`` −0.5 and learning rate 10⁻³; an entropy bonus of
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Annotated, Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field, field_validator
 
+from ...errors import Issue, SpecError
 from ...networks import mlp
 from ...schedules import ConstantSchedule, Schedule, StepSize, check_range
 from ...spec import Real, Strict
 from ..base import Budget
 from . import compiled
-from .driver import DeepAlgorithm, Trained
+from .driver import DeepAlgorithm, Trained, check_settings, deep_learner
 from .environment import AnyEnvironment
 from .settings import DeepConfig, Envs, Network
 
@@ -283,3 +285,18 @@ def train(env: AnyEnvironment, config: Any, rng: np.random.Generator,
 
 
 ALGORITHM = DeepAlgorithm(train, frozenset({"discrete", "box"}), TUNED)
+
+
+def check(model: Any, config: Any, directory: Any = None) -> None:
+    check_settings("ppo", ALGORITHM, model, config)
+    if "log_std_init" in config.model_fields_set and (model.family == "finite"
+                                                      or model.discrete):
+        raise SpecError(Issue(("solver", "log_std_init"), (
+            "log_std_init sets the Gaussian policy's σ on an input box; these inputs are "
+            "discrete (a categorical policy)"), key=True))
+
+
+ENTRY = replace(deep_learner(
+    "ppo", Config, ALGORITHM,
+    "PPO-clip, Algorithm 5: clipped surrogate (3.173) with GAE(λ) (3.169), minibatch epochs; "
+    "network policies, JAX, compiled end to end"), check=check)

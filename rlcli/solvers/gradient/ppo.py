@@ -27,20 +27,14 @@ in the last epoch, and the entropy.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from dataclasses import replace
-from typing import Annotated, Any, ClassVar, Literal
+from typing import Annotated, ClassVar, Literal
 
 import numpy as np
-from pydantic import BaseModel, Field
+from pydantic import Field
 
-from ...errors import Issue, SpecError
 from ...schedules import value as schedule_value
-from ..base import FINITE, LQ, Solution, Task
-from ..deep import driver as deep
-from ..deep.ppo import ALGORITHM as NETWORK_PPO
+from ..base import FINITE, LQ
 from ..deep.ppo import ClippedSurrogate
-from ..deep.ppo import Config as NetworkConfig
 from .driver import Agent, Algorithm, Context, Improvement, gradient_learner
 from .rollouts import Batch, gae
 from .settings import CriticRate, GradientConfig
@@ -127,38 +121,8 @@ def improve(ctx: Context, agent: Agent, batch: Batch) -> Improvement:
                             "entropy": entropy})
 
 
-def config_for(family: str | None, section: Mapping[str, Any]) -> type[BaseModel]:
-    """The settings of ``ppo`` on a model of ``family``: a network policy's on a continuous
-    system or a simulator, or on a finite MDP whose solver section gives ``network``; else the
-    softmax (finite) or linear-Gaussian (lqr) policy's."""
-    if family in ("continuous", "simulator") or (family == "finite" and "network" in section):
-        return NetworkConfig
-    return Config
-
-
-def _check(model: Any, config: Any, directory: Any) -> None:
-    if not isinstance(config, NetworkConfig):
-        _POLICY_GRADIENT.check(model, config, directory)  # type: ignore[misc]
-        return
-    deep.check_settings("ppo", NETWORK_PPO, model, config)
-    if "log_std_init" in config.model_fields_set and (model.family == "finite"
-                                                      or model.discrete):
-        raise SpecError(Issue(("solver", "log_std_init"), (
-            "log_std_init sets the Gaussian policy's σ on an input box; these inputs are "
-            "discrete (a categorical policy)"), key=True))
-
-
-def _solve(model: Any, config: Any, task: Task) -> Solution:
-    if isinstance(config, NetworkConfig):
-        return deep.solve("ppo", NETWORK_PPO, model, config, task)
-    return _POLICY_GRADIENT.solve(model, config, task)
-
-
-_POLICY_GRADIENT = gradient_learner(
+ENTRY = gradient_learner(
     "ppo", Config, Algorithm(Context.on_policy, improve, setup, fisher_weights="uniform"),
     "PPO-clip, Algorithm 5: clipped surrogate (3.173) with GAE(λ) (3.169), minibatch epochs; "
-    "softmax (finite), linear-Gaussian (lqr) or network policies (continuous systems)",
+    "softmax (finite) or linear-Gaussian (lqr) policies",
     FINITE | LQ)
-ENTRY = replace(_POLICY_GRADIENT, solve=_solve, check=_check,
-                families=_POLICY_GRADIENT.families | {"continuous", "simulator"},
-                config_for=config_for, other_configs=(NetworkConfig,))
