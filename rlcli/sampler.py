@@ -4,7 +4,10 @@ parallel episodes at once (and, for the learners, many seeds at once).
 Sampling uses cumulative tables: the outcomes of all rows laid end to end with keys
 ``row + (cumulative probability within the row)``, so one ``searchsorted`` over a batch of
 uniform draws ``row + U[0, 1)`` samples every (x, u) of the batch in O(log k) each, with no
-Python loop over rows.
+Python loop over rows. ``Sampler`` is the one table every sampling learner reads: numpy
+searches it here, the tabular learners' compiled loops scan a row of it
+(``tabular.kernels.sample_next``), and the deep learners' compiled step reads it padded to
+rectangular rows (``Sampler.padded``).
 """
 
 from __future__ import annotations
@@ -39,6 +42,26 @@ class Sampler:
         self.keys = rows + within / np.repeat(np.where(totals > 0, totals, 1.0), lengths)
         self.indptr, self.next_state, self.reward = indptr, nxt, reward
         self.terminal = model.terminal
+
+    def padded(self) -> tuple[np.ndarray, np.ndarray]:
+        """The table row by row, for a loop that cannot search ragged rows (JAX's): per row
+        u·|X| + x, its outcomes' next states and cumulative probabilities within the row,
+        padded to the longest row with the row's last next state and 1; float32 probabilities,
+        the last of a row 1 (a draw of U[0, 1) then always lands on one of its outcomes)."""
+        lengths = np.diff(self.indptr)
+        rows = len(lengths)
+        width = max(1, int(lengths.max(initial=1)))
+        row_of = np.repeat(np.arange(rows), lengths)
+        column = np.arange(len(row_of)) - np.repeat(self.indptr[:-1], lengths)
+        filled = lengths > 0
+        last = np.zeros(rows, np.int32)  # an empty row (an unavailable input): state 0
+        last[filled] = self.next_state[self.indptr[1:][filled] - 1]
+        successors = np.repeat(last[:, None], width, axis=1)
+        successors[row_of, column] = self.next_state
+        cdf = np.ones((rows, width), np.float32)
+        cdf[row_of, column] = self.keys - row_of
+        cdf[np.flatnonzero(filled), lengths[filled] - 1] = 1.0
+        return successors, cdf
 
     def step(
         self, x: np.ndarray, u: np.ndarray, rng: np.random.Generator

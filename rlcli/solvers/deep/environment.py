@@ -21,6 +21,7 @@ import numpy as np
 from ...continuous import ContinuousModel, Ops
 from ...models import FiniteMDP, ensure_fits
 from ...networks import Layers, NetworkPolicy, feature_count, features
+from ...sampler import Sampler
 
 Array = Any
 
@@ -176,9 +177,11 @@ def _ended(jnp: Any, state: EnvState, obs: Array, action: Array, reward: Array,
 class FiniteEnvironment:
     """A finite MDP as the deep learners' environment: the state index x (b, 1) seen as a
     one-hot vector, an action an index; the next state sampled by inverse CDF from its row of
-    P (the CSR rows padded to the longest: the first successor whose cumulative probability
-    exceeds a uniform draw), the expected reward r(x, u); an episode ends in a terminal state
-    or at ``max_steps``. Every input must be available in every live state."""
+    the ``Sampler``'s table, which every sampling learner reads (padded to the longest row:
+    the first outcome whose cumulative probability exceeds a uniform draw), the expected
+    reward r(x, u) (the same values V and Q as a sampled r(x, u, x'), with less variance); an
+    episode ends in a terminal state or at ``max_steps``. Every input must be available in
+    every live state."""
 
     model: FiniteMDP
     jnp: Any
@@ -223,26 +226,10 @@ class FiniteEnvironment:
     def reset(self, starts: np.ndarray) -> EnvState:
         return _reset(self.jnp, starts)
 
-    def tables(self) -> tuple[np.ndarray, np.ndarray]:
-        """Per row of P (u·|X| + x): the successors, and their cumulative probabilities, padded
-        to the longest row with the row's last successor and 1."""
-        P = self.model.P
-        lengths = np.diff(P.indptr)
-        width = max(1, int(lengths.max(initial=1)))
-        successors = np.zeros((P.shape[0], width), np.int32)
-        cdf = np.ones((P.shape[0], width), np.float32)
-        for row in np.flatnonzero(lengths):
-            lo, hi = P.indptr[row], P.indptr[row + 1]
-            successors[row] = P.indices[hi - 1]
-            successors[row, :hi - lo] = P.indices[lo:hi]
-            cdf[row, :hi - lo] = np.cumsum(P.data[lo:hi])
-        cdf[np.arange(len(cdf)), np.maximum(lengths - 1, 0)] = 1.0  # rounding: a row sums to 1
-        return successors, cdf
-
     def step(self, state: EnvState, action: Array, start: Array,
              noise: Array) -> tuple[EnvState, Transition]:
         jnp, model = self.jnp, self.model
-        successors, cdf = (jnp.asarray(a) for a in self.tables())
+        successors, cdf = (jnp.asarray(a) for a in Sampler(model).padded())
         x = state.x[:, 0].astype(jnp.int32)
         row = action * model.n_states + x
         k = jnp.minimum((cdf[row] <= noise[:, :1]).sum(axis=1), cdf.shape[1] - 1)
