@@ -1,9 +1,13 @@
-"""Models as environments: how a learner that only samples sees a model (the design notes'
-"Environments": pure, batched functions in the style of gymnax's ``reset`` / ``step``).
+"""Models as environments: how a learner that only samples sees a model (pure, batched
+functions in the style of gymnax's ``Environment``: ``reset`` and ``step``, the randomness
+passed in).
 
-An environment is two batched functions with no hidden state — ``reset(rng, count)`` draws
-``count`` start states and ``step(rng, x, u)`` moves a batch of states one step — so many
-episodes (and, later, compiled versions of the same step) run in parallel. The model stays the
+An environment (``Environment``) is two batched functions with no hidden state —
+``reset(rng, count)`` draws ``count`` start states and ``step(randomness, x, u)`` moves a batch
+of states one step — so many episodes run in parallel. The numpy policy-gradient learners use
+the two below, which draw from the run's generator as they step; the deep learners' compiled
+environments (``rlcli.solvers.deep.environment``) implement the same protocol with the
+randomness drawn beforehand (``draws``) and passed to ``step`` as arrays. The model stays the
 exact description; the exact answers come from it, never from here.
 
 - ``FiniteEnv``: states and inputs are indices; transitions come from ``Sampler``'s cumulative
@@ -16,11 +20,33 @@ exact description; the exact answers come from it, never from here.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any, Protocol, TypeVar
 
 import numpy as np
 
 from .models import FiniteMDP, LQModel
 from .sampler import Sampler, sample_initial
+
+Randomness = TypeVar("Randomness", contravariant=True)
+
+
+class Environment(Protocol[Randomness]):
+    """A model as a batched simulator with no hidden state: the states are arrays the caller
+    holds, and every random draw comes from what the caller passes in (a numpy ``Generator``,
+    or arrays drawn from one beforehand)."""
+
+    @property
+    def model(self) -> Any:
+        """The exact model it simulates."""
+        ...
+
+    def reset(self, rng: np.random.Generator, count: int) -> Any:
+        """``count`` start states drawn from p(x0)."""
+        ...
+
+    def step(self, randomness: Randomness, x: Any, u: Any) -> tuple[Any, Any, Any]:
+        """(x', r, terminated) for each (x[i], u[i])."""
+        ...
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,6 +99,7 @@ class LQEnv:
 
 
 Env = FiniteEnv | LQEnv
+_IMPLEMENTS: tuple[type[Environment[np.random.Generator]], ...] = (FiniteEnv, LQEnv)
 
 
 def environment(model: FiniteMDP | LQModel) -> Env:

@@ -51,10 +51,10 @@ def test_the_finite_sampler_draws_the_rows_of_p(tmp_path: Path) -> None:
     rng = np.random.default_rng(0)
     for u in range(model.n_actions):
         x = np.repeat(np.arange(n, dtype=float), draws)[:, None]
-        state = env.reset(x)
+        state = env.begin(x)
         noise = jnp.asarray(rng.random((len(x), 1)), jnp.float32)
         action = jnp.full(len(x), u, jnp.int32)
-        step = jax.jit(lambda s, a, w: env.step(s, a, s.x, w)[1].next_obs)
+        step = jax.jit(lambda s, a, w: env.advance(s, a, s.x, w)[1].next_obs)
         nxt = np.asarray(step(state, action, noise)).argmax(axis=1).reshape(n, draws)
         for s in range(n):
             freq = np.bincount(nxt[s], minlength=n) / draws
@@ -76,12 +76,12 @@ def test_the_finite_sampler_on_frozen_lake_pads_rows_and_ends_at_terminals(
     P = dense(model)
     live = np.flatnonzero(~model.terminal)
     rng = np.random.default_rng(1)
-    step = jax.jit(lambda s, a, w: env.step(s, a, s.x, w)[1])
+    step = jax.jit(lambda s, a, w: env.advance(s, a, s.x, w)[1])
     for u in range(model.n_actions):
         x = np.repeat(live.astype(float), draws)[:, None]
         w = rng.random((len(x), 1), dtype=np.float32)
         w[::draws] = np.nextafter(np.float32(1), np.float32(0))  # the edge draw
-        t = step(env.reset(x), jnp.full(len(x), u, jnp.int32), jnp.asarray(w))
+        t = step(env.begin(x), jnp.full(len(x), u, jnp.int32), jnp.asarray(w))
         nxt = np.asarray(t.next_obs).argmax(axis=1).reshape(len(live), draws)
         ended = np.asarray(t.terminated).reshape(len(live), draws)
         np.testing.assert_array_equal(ended, model.terminal[nxt])
@@ -90,7 +90,7 @@ def test_the_finite_sampler_on_frozen_lake_pads_rows_and_ends_at_terminals(
             p = P[u * n + s]
             assert np.all(np.abs(freq - p) <= 5 * np.sqrt(p * (1 - p) / draws) + 1e-12)
     hole = float(np.flatnonzero(model.terminal)[0])
-    t = step(env.reset(np.array([[hole]])), jnp.zeros(1, jnp.int32),
+    t = step(env.begin(np.array([[hole]])), jnp.zeros(1, jnp.int32),
              jnp.asarray([[0.5]], jnp.float32))
     assert bool(t.terminated[0]) and float(t.reward[0]) == 0.0
 

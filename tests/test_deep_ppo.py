@@ -266,8 +266,8 @@ def test_the_compiled_environment_steps_as_the_system_does(
     rng = np.random.default_rng(5)
     x = rng.uniform([-2.4, -3, -0.21, -3], [2.4, 3, 0.21, 3], (2000, 4))
     action = rng.integers(0, 2, 2000)
-    state = env.reset(x)
-    _, t = jax.jit(lambda s, a: env.step(s, a, s.x, jnp.zeros((2000, 0))))(
+    state = env.begin(x)
+    _, t = jax.jit(lambda s, a: env.advance(s, a, s.x, jnp.zeros((2000, 0))))(
         state, jnp.asarray(action, jnp.int32))
     x_next, reward, terminated = model.step(REAL_OPS, x, model.actions[action], None)
     np.testing.assert_allclose(np.asarray(t.next_obs), x_next, rtol=1e-5, atol=1e-5)
@@ -296,12 +296,12 @@ def test_the_compiled_environment_keeps_the_returns_of_its_episodes(
     def run(state: Any) -> Any:
         def one(state: Any, _: Any) -> tuple[Any, Any]:
             action = jnp.argmax(mlp(jnp, layers, env.observe(state.x), policy.activation), 1)
-            state, t = env.step(state, action, state.x, jnp.zeros((100, 0)))
+            state, t = env.advance(state, action, state.x, jnp.zeros((100, 0)))
             return state, (t.done, t.episode_return, t.episode_undiscounted)
         return jax.lax.scan(one, state, None, length=model.max_steps)[1]
 
     starts = model.reset(evaluation_rng(0), 100)
-    done, discounted, plain = (np.asarray(a) for a in jax.jit(run)(env.reset(starts)))
+    done, discounted, plain = (np.asarray(a) for a in jax.jit(run)(env.begin(starts)))
     end = done.argmax(axis=0)  # each environment's first episode ends at this step
     length = end + 1.0
     cols = np.arange(100)

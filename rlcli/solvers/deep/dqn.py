@@ -260,7 +260,7 @@ def train(env: AnyEnvironment, config: Config, rng: np.random.Generator,
     learning_starts, budget = config.learning_starts, config.steps
 
     params = initial_network(rng, jnp, [env.n_features, *config.network.hidden, k])
-    x0 = env.starts(rng, envs).astype(np.float32)
+    x0 = env.reset(rng, envs).astype(np.float32)
     draws = env.draws(rng, rounds * every, envs)
     starts = draws.starts.reshape(rounds, every, envs, -1)
     noise = draws.noise.reshape(rounds, every, envs, -1)
@@ -285,7 +285,7 @@ def train(env: AnyEnvironment, config: Config, rng: np.random.Generator,
         greedy = jnp.argmax(q(layers, env.observe(state.x)), axis=1).astype(jnp.int32)
         random = jax.random.randint(k_random, (envs,), 0, k, jnp.int32)
         action = jnp.where(jax.random.uniform(k_explore, (envs,)) < eps, random, greedy)
-        state, transition = env.step(state, action, start, w)
+        state, transition = env.advance(state, action, start, w)
         buffer = replay.add(jnp, buffer, transition)
         calls = calls + 1
         target = lax.cond(calls % target_every == 0,
@@ -322,7 +322,7 @@ def train(env: AnyEnvironment, config: Config, rng: np.random.Generator,
 
     buffer = replay.empty(jnp, capacity, env.n_features, (), jnp.int32)
     run = compiled.train_loop(rt, round_, (params, opt.init(params), params, buffer,
-                                           env.reset(x0), jnp.int32(0), key), (starts, noise))
+                                           env.begin(x0), jnp.int32(0), key), (starts, noise))
     layers = run.carry[0]
     log = {name: np.asarray(v, float) for name, v in run.log.items()}
     steps, grouped, losses = _grouped(log, len(log["loss"]), per_round)

@@ -18,6 +18,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from ... import envs
 from ...continuous import ContinuousModel, Ops
 from ...models import FiniteMDP, ensure_fits
 from ...networks import Layers, NetworkPolicy, feature_count, features
@@ -114,12 +115,9 @@ class Environment:
         return NetworkPolicy(head, layers, activation, m.periodic, m.input_low, m.input_high,
                              self.choices)
 
-    def starts(self, rng: np.random.Generator, count: int) -> np.ndarray:
+    def reset(self, rng: np.random.Generator, count: int) -> np.ndarray:
         """``count`` states drawn from p(x0), (count, n)."""
         return self.model.reset(rng, count)
-
-    def reset(self, starts: np.ndarray) -> EnvState:
-        return _reset(self.jnp, starts)
 
     def inputs(self, action: Array) -> Array:
         """The system's input u (b, m) for the learner's action: an index into the discrete
@@ -130,32 +128,44 @@ class Environment:
         return jnp.clip(action, jnp.asarray(model.input_low, jnp.float32),
                         jnp.asarray(model.input_high, jnp.float32))
 
-    def step(self, state: EnvState, action: Array, start: Array,
-             noise: Array) -> tuple[EnvState, Transition]:
-        """Every environment one step on, each ended episode restarted from ``start``."""
+    @property
+    def max_steps(self) -> int:
+        return self.model.max_steps
+
+    def step(self, noise: Array, x: Array, u: Array) -> tuple[Array, Array, Array]:
+        """(x', r, terminated) of the system's own step for each (x[i], u[i]), ``noise`` the
+        process noise drawn for it (``draws``)."""
         jnp, model = self.jnp, self.model
         w = None if model.noise is None else noise
-        x_next, reward, terminated = model.step(self.ops, state.x, self.inputs(action), w)
-        reward = jnp.asarray(reward, jnp.float32) * jnp.ones(len(state.t), jnp.float32)
-        terminated = jnp.asarray(terminated, bool) & jnp.ones(len(state.t), bool)
-        return _advance(self, state, action, start, x_next, reward, terminated,
-                        model.max_steps, model.discount)
+        x_next, reward, terminated = model.step(self.ops, x, u, w)
+        reward = jnp.asarray(reward, jnp.float32) * jnp.ones(len(x), jnp.float32)
+        terminated = jnp.asarray(terminated, bool) & jnp.ones(len(x), bool)
+        return x_next, reward, terminated
+
+    def begin(self, starts: np.ndarray) -> EnvState:
+        return _begin(self.jnp, starts)
+
+    def advance(self, state: EnvState, action: Array, start: Array,
+                noise: Array) -> tuple[EnvState, Transition]:
+        return _advance(self, state, action, start, noise)
 
 
-def _reset(jnp: Any, starts: np.ndarray) -> EnvState:
+def _begin(jnp: Any, starts: np.ndarray) -> EnvState:
+    """The parallel environments at the start of their first episodes."""
     zeros = jnp.zeros(len(starts), jnp.float32)
     return EnvState(jnp.asarray(starts, jnp.float32), jnp.zeros(len(starts), jnp.int32),
                     zeros, zeros)
 
 
-def _advance(env: Any, state: EnvState, action: Array, start: Array, x_next: Array,
-             reward: Array, terminated: Array, max_steps: int,
-             discount: float) -> tuple[EnvState, Transition]:
-    """A step of a model rlcli steps itself: the time limit, and each ended episode restarted
-    from ``start``; then the bookkeeping every environment shares."""
-    done = terminated | (state.t + 1 >= max_steps)
+def _advance(env: Any, state: EnvState, action: Array, start: Array,
+             noise: Array) -> tuple[EnvState, Transition]:
+    """Every environment of a model rlcli steps itself one ``step`` on: the time limit, each
+    ended episode restarted from ``start``, and the bookkeeping every environment shares."""
+    x_next, reward, terminated = env.step(noise, state.x, env.inputs(action))
+    done = terminated | (state.t + 1 >= env.max_steps)
     return _ended(env.jnp, state, env.observe(state.x), action, reward, env.observe(x_next),
-                  terminated, done, env.jnp.where(done[:, None], start, x_next), discount)
+                  terminated, done, env.jnp.where(done[:, None], start, x_next),
+                  env.model.discount)
 
 
 def _ended(jnp: Any, state: EnvState, obs: Array, action: Array, reward: Array,
@@ -214,31 +224,42 @@ class FiniteEnvironment:
         return NetworkPolicy(head, layers, activation, (), *self.input_box(),
                              np.arange(k, dtype=float)[:, None], self.model.n_states)
 
-    def starts(self, rng: np.random.Generator, count: int) -> np.ndarray:
+    def reset(self, rng: np.random.Generator, count: int) -> np.ndarray:
+        """``count`` states drawn from p(x0), (count, 1)."""
         p = self.model.initial / self.model.initial.sum()
         return rng.choice(self.model.n_states, size=count, p=p).astype(float)[:, None]
 
     def draws(self, rng: np.random.Generator, steps: int, envs: int) -> Draws:
         ensure_fits(steps * envs * 24, "the environment's draws for this budget")
-        starts = self.starts(rng, steps * envs).astype(np.float32).reshape(steps, envs, 1)
+        starts = self.reset(rng, steps * envs).astype(np.float32).reshape(steps, envs, 1)
         return Draws(starts, rng.random((steps, envs, 1), dtype=np.float32))
 
-    def reset(self, starts: np.ndarray) -> EnvState:
-        return _reset(self.jnp, starts)
+    def inputs(self, action: Array) -> Array:
+        """The input's index: the action itself."""
+        return action
 
-    def step(self, state: EnvState, action: Array, start: Array,
-             noise: Array) -> tuple[EnvState, Transition]:
+    def step(self, noise: Array, x: Array, u: Array) -> tuple[Array, Array, Array]:
+        """(x', r, terminated) for each state index x[i] (b, 1) and input index u[i], the
+        next state the first outcome of the row whose cumulative probability exceeds
+        ``noise[i]`` (a uniform draw, ``draws``)."""
         jnp, model = self.jnp, self.model
         successors, cdf = (jnp.asarray(a) for a in Sampler(model).padded())
-        x = state.x[:, 0].astype(jnp.int32)
-        row = action * model.n_states + x
+        index = x[:, 0].astype(jnp.int32)
+        row = u * model.n_states + index
         k = jnp.minimum((cdf[row] <= noise[:, :1]).sum(axis=1), cdf.shape[1] - 1)
         terminal = jnp.asarray(model.terminal)
-        stuck = terminal[x]  # a start in a terminal state: the episode is over at once
-        x_next = jnp.where(stuck, x, jnp.take_along_axis(successors[row], k[:, None], 1)[:, 0])
-        reward = jnp.where(stuck, 0.0, jnp.asarray(model.R, jnp.float32)[action, x])
-        return _advance(self, state, action, start, x_next.astype(jnp.float32)[:, None],
-                        reward, terminal[x_next] | stuck, self.max_steps, model.discount)
+        stuck = terminal[index]  # a start in a terminal state: the episode is over at once
+        x_next = jnp.where(stuck, index,
+                           jnp.take_along_axis(successors[row], k[:, None], 1)[:, 0])
+        reward = jnp.where(stuck, 0.0, jnp.asarray(model.R, jnp.float32)[u, index])
+        return x_next.astype(jnp.float32)[:, None], reward, terminal[x_next] | stuck
+
+    def begin(self, starts: np.ndarray) -> EnvState:
+        return _begin(self.jnp, starts)
+
+    def advance(self, state: EnvState, action: Array, start: Array,
+                noise: Array) -> tuple[EnvState, Transition]:
+        return _advance(self, state, action, start, noise)
 
 
 class SimulatorEnvironment:
@@ -281,7 +302,7 @@ class SimulatorEnvironment:
         return NetworkPolicy(head, layers, activation, (False,) * len(m.states), m.input_low,
                              m.input_high, m.actions)
 
-    def starts(self, rng: np.random.Generator, count: int) -> np.ndarray:
+    def reset(self, rng: np.random.Generator, count: int) -> np.ndarray:
         """Make and seed the ``count`` environments; their first observations."""
         self.close()
         self._vector = self.model.vector(count, max_episode_steps=self.model.max_steps,
@@ -300,8 +321,8 @@ class SimulatorEnvironment:
             self._vector.close()
             self._vector = None
 
-    def reset(self, starts: np.ndarray) -> EnvState:
-        return _reset(self.jnp, starts)
+    def begin(self, starts: np.ndarray) -> EnvState:
+        return _begin(self.jnp, starts)
 
     def _host_step(self, action: np.ndarray) -> tuple[np.ndarray, ...]:
         m, count = self.model, self._vector.num_envs
@@ -317,8 +338,9 @@ class SimulatorEnvironment:
         return (after.astype(np.float32), final.astype(np.float32),
                 np.asarray(rewards, np.float32), np.asarray(terminated, bool), ended)
 
-    def step(self, state: EnvState, action: Array, start: Array,
-             noise: Array) -> tuple[EnvState, Transition]:
+    def advance(self, state: EnvState, action: Array, start: Array,
+                noise: Array) -> tuple[EnvState, Transition]:
+        """Every environment one step on (Gymnasium restarts the ended ones itself)."""
         jnp, jax = self.jnp, self.jax
         b, n = state.x.shape
         shapes = (jax.ShapeDtypeStruct((b, n), jnp.float32),
@@ -332,3 +354,7 @@ class SimulatorEnvironment:
 
 
 AnyEnvironment = Environment | FiniteEnvironment | SimulatorEnvironment
+# The systems and finite MDPs rlcli steps itself implement the one environment protocol, the
+# randomness of a step an array drawn beforehand. A Gymnasium simulator holds its state inside
+# its environments, so it has no pure step: the loop moves it by ``advance`` only.
+_IMPLEMENTS: tuple[type[envs.Environment[Array]], ...] = (Environment, FiniteEnvironment)

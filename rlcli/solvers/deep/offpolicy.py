@@ -86,7 +86,7 @@ def run(env: AnyEnvironment, config: OffPolicyConfig, rng: np.random.Generator,
     points, per = schedule(config.steps, envs)
     iterations = points * per
     m = env.n_inputs
-    first = jnp.asarray(env.starts(rng, envs), jnp.float32)
+    first = jnp.asarray(env.reset(rng, envs), jnp.float32)
     draws = env.draws(rng, iterations, envs)
     starts = draws.starts.reshape(points, per, envs, -1)
     noise = draws.noise.reshape(points, per, envs, -1)
@@ -114,7 +114,7 @@ def run(env: AnyEnvironment, config: OffPolicyConfig, rng: np.random.Generator,
         explore = jax.random.uniform(k_random, (envs, m), jnp.float32, -1.0, 1.0)
         a = jnp.where(taken < config.learning_starts, explore,
                       agent.act(state, env.observe(env_state.x), k_act))
-        env_state, transition = env.step(env_state, centre + half * a, start, w)
+        env_state, transition = env.advance(env_state, centre + half * a, start, w)
         buffer = replay.add(jnp, buffer, transition._replace(action=a))
         train = ((i + 1) * envs > config.learning_starts) & ((i + 1) % config.train_frequency
                                                              == 0)
@@ -129,7 +129,7 @@ def run(env: AnyEnvironment, config: OffPolicyConfig, rng: np.random.Generator,
         return carry, {**sums, **_masked_mean(jnp, {k: logs[k] for k in names})}
 
     buffer = replay.empty(jnp, capacity, env.n_features, (m,), jnp.float32)
-    done = compiled.train_loop(rt, point, (agent.state, env.reset(first), buffer, jnp.int32(0),
+    done = compiled.train_loop(rt, point, (agent.state, env.begin(first), buffer, jnp.int32(0),
                                            key), (starts, noise))
     state = done.carry[0]
     log = {k: np.asarray(v) for k, v in done.log.items()}

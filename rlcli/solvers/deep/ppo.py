@@ -178,7 +178,7 @@ def train(env: AnyEnvironment, config: Any, rng: np.random.Generator,
         "log_std": jnp.full(env.n_inputs, config.log_std_init, jnp.float32),
     }
     key = jax.random.PRNGKey(int(rng.integers(0, 2**31 - 1)))
-    first = env.reset(env.starts(rng, E))
+    first = env.begin(env.reset(rng, E))
     draws = tuple(d.reshape(updates, T, E, -1) for d in env.draws(rng, updates * T, E))
     rates = compiled.step_sizes(config.learning_rate, updates)
     clips = compiled.step_sizes(config.clip, updates)
@@ -240,7 +240,7 @@ def train(env: AnyEnvironment, config: Any, rng: np.random.Generator,
         k, sub = jax.random.split(k)
         obs = env.observe(state.x)
         action = act(p, sub, obs)
-        state, t = env.step(state, action, start, noise)
+        state, t = env.advance(state, action, start, noise)
         logp, _ = log_prob(p, obs, action)
         return (state, p, k), (t, logp)
 
