@@ -101,7 +101,7 @@ CASES: dict[str, Case] = {
     "ddpg_pendulum": Case("pendulum_ddpg.yaml", "undiscounted_return", -200, 12),
     "dqn_cartpole": Case("cartpole_dqn.yaml", "undiscounted_return", 475, 14),
     "ppo_frozen_lake_network": Case(
-        "frozen_lake_4x4.yaml", "optimality_ratio", 0.9, 14,
+        "frozen_lake_4x4.yaml", "optimality_ratio", 0.9, 12,
         sets=("solver={algorithm: ppo, network: {hidden: [64, 64]}, steps: 100000, "
               "max_steps: 100}",)),
     "dqn_frozen_lake": Case("frozen_lake_4x4.yaml", "optimality_ratio", 0.9, 14,

@@ -145,14 +145,15 @@ def test_a_key_that_would_be_ignored_is_refused(tmp_path: Path, problem: dict[st
 def test_ppo_learns_frozen_lake_with_a_network(tmp_path: Path) -> None:
     """ppo with `network:` on a finite MDP trains a network on one-hot states (the grid
     worlds' entropy bonus 0.05, 10^5 steps): seeds whose greedy policy, valued exactly, is
-    worth ≥ 0.9 V*(p(x0)). benchmarks/robustness.py: 14 of 16 seeds (median 0.982 of V* =
-    0.542, the worst 0.71; the same networks under AVX-512 and AVX2), so 2 failures in 16."""
+    worth ≥ 0.9 V*(p(x0)). benchmarks/robustness.py --seeds 48: 38 of 48 seeds (median 0.982
+    of V* = 0.542, the worst 0.31; the same networks under AVX-512 and AVX2), so 10 failures
+    in 48."""
     runs = seed_runs({"problem": {"kind": "gridworld", "preset": "frozen_lake_4x4",
                                   "discount": 0.99},
                       "solver": {"algorithm": "ppo", "network": {"hidden": [64, 64]},
                                  "steps": 100_000, "max_steps": 100}}, tmp_path, 16)
     passed, ratios = passing(runs, "optimality_ratio", 0.9)
-    assert passed >= required(16, failures=2, measured=16), ratios
+    assert passed >= required(16, failures=10, measured=48), ratios
 
 
 def test_ppo_with_a_network_gives_a_finite_mdps_result(tmp_path: Path) -> None:

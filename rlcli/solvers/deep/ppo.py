@@ -136,7 +136,8 @@ TUNED: dict[str, dict[str, Any]] = {
     "rotary_pendulum": {"log_std_init": -0.5, "learning_rate": 1e-3},
     # No Zoo entry: rlcli's own, measured on Frozen Lake 4×4 at 10^5 steps (one-hot states):
     # with no entropy bonus the greedy policy reached 0.35–0.98 of V* over 4 seeds (the policy
-    # turned deterministic early), with 0.05 0.98 on each of 8 seeds.
+    # turned deterministic early); with 0.05, 38 of 48 seeds reach 0.9 of V* (the median 0.982;
+    # benchmarks/robustness.py).
     "gridworld": {"entropy_coef": 0.05},
     "acrobot": {"envs": 16, "rollout_steps": 256, "minibatch": 64,
                 "gae_lambda": 0.94, "discount": 0.99, "epochs": 4, "steps": 1_000_000},
