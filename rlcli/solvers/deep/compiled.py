@@ -27,9 +27,11 @@ def to_numpy(layers: Layers) -> Layers:
     return [(np.asarray(w, float), np.asarray(b, float)) for w, b in layers]
 
 
-def optimizer(optax: Any, learning_rate: Any, max_grad_norm: float | None) -> Any:
-    """Adam, after clipping the gradient's global norm where asked."""
-    adam = optax.adam(learning_rate)
+def optimizer(optax: Any, learning_rate: Any, max_grad_norm: float | None,
+              eps: float = 1e-8) -> Any:
+    """Adam (its ε ``eps``), after clipping the gradient's global norm where asked; the
+    learning rate a number or a schedule (optax's: the step's count -> α)."""
+    adam = optax.adam(learning_rate, eps=eps)
     return adam if max_grad_norm is None else optax.chain(
         optax.clip_by_global_norm(max_grad_norm), adam)
 

@@ -181,15 +181,18 @@ def train(env: AnyEnvironment, config: Any, rng: np.random.Generator,
     key = jax.random.PRNGKey(int(rng.integers(0, 2**31 - 1)))
     first = env.begin(env.reset(rng, E))
     draws = tuple(d.reshape(updates, T, E, -1) for d in env.draws(rng, updates * T, E))
-    rates = compiled.step_sizes(config.learning_rate, updates)
     clips = compiled.step_sizes(config.clip, updates)
     gamma = float(config.discount or env.model.discount)
     lam = float(config.gae_lambda)
     samples = T * E
     minibatch = min(config.minibatch, samples)
     minibatches = max(1, samples // minibatch)
-    adam = optax.chain(*([optax.clip_by_global_norm(config.max_grad_norm)]
-                         if config.max_grad_norm else []), optax.scale_by_adam(eps=1e-5))
+    # α is the update's: each of its epochs × minibatches Adam steps takes the same one
+    rates = jnp.asarray(compiled.step_sizes(config.learning_rate, updates))
+    steps_per_update = config.epochs * minibatches
+    adam = compiled.optimizer(
+        optax, lambda count: rates[jnp.minimum(count // steps_per_update, updates - 1)],
+        config.max_grad_norm, eps=1e-5)
 
     def value(p: Any, obs: Any) -> Any:
         return mlp(jnp, p["critic"], obs, activation)[:, 0]
@@ -229,11 +232,10 @@ def train(env: AnyEnvironment, config: Any, rng: np.random.Generator,
                        "clip_fraction": (jnp.abs(ratio - 1) > clip).mean()}
 
     def sgd_step(carry: Any, batch: dict[str, Any]) -> tuple[Any, Any]:
-        p, opt, rate, clip = carry
+        p, opt, clip = carry
         grads, stats = jax.grad(loss, has_aux=True)(p, batch, clip)
         step, opt = adam.update(grads, opt, p)
-        p = jax.tree_util.tree_map(lambda w, s: w - rate * s, p, step)
-        return (p, opt, rate, clip), stats
+        return (optax.apply_updates(p, step), opt, clip), stats
 
     def env_step(carry: Any, xs: Any) -> tuple[Any, Any]:
         state, p, k = carry
@@ -247,7 +249,7 @@ def train(env: AnyEnvironment, config: Any, rng: np.random.Generator,
 
     def update(carry: Any, xs: Any) -> tuple[Any, Any]:
         state, p, opt, k = carry
-        starts, noise, rate, clip = xs
+        starts, noise, clip = xs
         (state, _, k), (t, logp) = lax.scan(env_step, (state, p, k), (starts, noise))
         values = jax.vmap(lambda o: value(p, o))(t.obs)
         next_values = jax.vmap(lambda o: value(p, o))(t.next_obs)
@@ -266,14 +268,14 @@ def train(env: AnyEnvironment, config: Any, rng: np.random.Generator,
             return lax.scan(sgd_step, c, shuffled)
 
         k, sub = jax.random.split(k)
-        (p, opt, _, _), stats = lax.scan(epoch, (p, opt, rate, clip),
+        (p, opt, _), stats = lax.scan(epoch, (p, opt, clip),
                                          jax.random.split(sub, config.epochs))
         log = {**compiled.episode_log(t),
                **{name: v[-1].mean() for name, v in stats.items()}}  # the last epoch's
         return (state, p, opt, k), log
 
     run = compiled.train_loop(rt, update, (first, params, adam.init(params), key),
-                              (*draws, rates, clips))
+                              (*draws, clips))
     trained, log = run.carry[1], run.log
     returns, undiscounted = compiled.curve_of(log)
     policy = env.policy("logits" if discrete else "mean", compiled.to_numpy(trained["actor"]),
