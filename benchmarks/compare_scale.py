@@ -2,11 +2,11 @@
 on a local Ray instance (not a test).
 
 The study: the seven tabular learners (monte_carlo, sarsa, expected_sarsa, q_learning,
-double_q_learning, sarsa_lambda, q_lambda) × N seeds (default 16: 112 tasks) on
+double_q_learning, sarsa_lambda, q_lambda) × N seeds (default 16: 112 trials) on
 specs/learn_frozen_lake_q_learning.yaml (Frozen Lake 4×4, slippery) with
-``solver.episodes=60000``, which makes each task ~0.3 s on a 2-core machine (0.27–0.31 s,
+``solver.episodes=60000``, which makes each trial ~0.3 s on a 2-core machine (0.27–0.31 s,
 measured one by one in a warm process). Each is timed by the comparison's own ``wall_time_s``:
-from its tasks to their outcomes, without the statistics, which cost the same on any backend.
+from its trials to their outcomes, without the statistics, which cost the same on any backend.
 
   - sequential: ``compare(plan, backend="process", jobs=1)``, in this (warm) process;
   - process pool: ``backend="process", jobs=2``, workers forked from this warm process;
@@ -16,16 +16,16 @@ from its tasks to their outcomes, without the statistics, which cost the same on
     again on the same instance ("warm"), and ``ray.shutdown``.
 
 Reported: the medians over ``--repeats``; the speed-ups over sequential; the mean solve time of
-a task on each executor (its result's own ``wall_time_s``) and the time its slots spent beyond
-the solves, per task ((slots × wall − Σ solve times) / tasks: writing the result's JSON, moving
+a trial on each executor (its result's own ``wall_time_s``) and the time its slots spent beyond
+the solves, per trial ((slots × wall − Σ solve times) / trials: writing the result's JSON, moving
 it to the parent, dispatch, start-up, slots idle at the end; the sequential row is rlcli's own
-share, the rest the executor's); Ray's overhead per task, (Ray wall − pool wall) / tasks, warm
+share, the rest the executor's); Ray's overhead per trial, (Ray wall − pool wall) / trials, warm
 and cold; and `--backend ray` end to end (start-up + cold study + shutdown). On a small noisy
 machine a difference of two walls can even come out negative; the slot time is steadier.
 
 Each result carries its per-episode learning curve, ~4 MB of JSON at 60000 episodes, which both
-the pool and Ray move back to the parent: most of Ray's overhead per task here (at 300 episodes,
-~25 kB a result, a warm Ray spends ~5 ms a task beyond the solves, as the pool does).
+the pool and Ray move back to the parent: most of Ray's overhead per trial here (at 300 episodes,
+~25 kB a result, a warm Ray spends ~5 ms a trial beyond the solves, as the pool does).
 
 Before timing, this process runs every learner once, so the sequential and pool runs do not pay
 the kernels' loading (~1 s) and the first run on a machine does not pay their compilation.
@@ -58,14 +58,14 @@ def plan_of(seeds: int, episodes: int):
 
 
 def timed_compare(plan, backend: str, jobs: int) -> tuple[float, float]:
-    """The comparison's run time (its ``wall_time_s``) and the sum of its tasks' own solve
-    times (each result's ``wall_time_s``); every task must have succeeded."""
+    """The comparison's run time (its ``wall_time_s``) and the sum of its trials' own solve
+    times (each result's ``wall_time_s``); every trial must have succeeded."""
     from rlcli.compare.session import compare
 
     result = compare(plan, backend=backend, jobs=jobs)
     bad = [o for o in result.outcomes if o.status != "ok"]
     if bad:
-        raise SystemExit(f"{backend} (jobs={jobs}): {len(bad)} task(s) did not succeed: "
+        raise SystemExit(f"{backend} (jobs={jobs}): {len(bad)} trial(s) did not succeed: "
                          f"{bad[0].status} {bad[0].error}")
     solves = sum(json.loads(o.result)["wall_time_s"] for o in result.outcomes if o.result)
     return result.wall_time_s, solves
@@ -102,15 +102,15 @@ def warm_up(episodes: int) -> None:
     loaded, before anything is timed."""
     from rlcli.compare.runner import execute
 
-    for task in plan_of(1, min(episodes, 1000)).tasks:
-        execute(task)
+    for trial in plan_of(1, min(episodes, 1000)).trials:
+        execute(trial)
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--seeds", type=int, default=16, help="seeds per learner (default 16)")
     parser.add_argument("--episodes", type=int, default=EPISODES,
-                        help=f"solver.episodes per task (default {EPISODES}: ~0.3 s a task)")
+                        help=f"solver.episodes per trial (default {EPISODES}: ~0.3 s a trial)")
     parser.add_argument("--jobs", type=int, default=2, help="pool workers and Ray CPUs")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--output", type=Path, help="write the measurements here as JSON")
@@ -123,9 +123,9 @@ def main() -> None:
     ray_version = metadata.version("ray")  # not imported here: the pool forks this process
 
     plan = plan_of(args.seeds, args.episodes)
-    tasks = len(plan.tasks)
+    trials = len(plan.trials)
     warm_up(args.episodes)
-    print(f"{len(LEARNERS)} learners × {args.seeds} seeds = {tasks} tasks, "
+    print(f"{len(LEARNERS)} learners × {args.seeds} seeds = {trials} trials, "
           f"solver.episodes={args.episodes}, jobs={args.jobs}, Ray {ray_version}; "
           f"medians of {args.repeats}", flush=True)
     names = ("sequential", "pool", "ray_init", "ray_cold", "ray_warm", "ray_shutdown",
@@ -146,14 +146,14 @@ def main() -> None:
     seq, pool = m["sequential_s"], m["pool_s"]
     end_to_end = m["ray_init_s"] + m["ray_cold_s"] + m["ray_shutdown_s"]
     print()
-    # Per task, what an executor's slots spent beyond the solves themselves: (slots × wall −
-    # Σ solve times) / tasks. Robust to the machine's speed of the moment, unlike a difference
+    # Per trial, what an executor's slots spent beyond the solves themselves: (slots × wall −
+    # Σ solve times) / trials. Robust to the machine's speed of the moment, unlike a difference
     # of two walls; it includes any slot left idle at the end.
     def idle(wall: float, solves: float, slots: int) -> str:
-        return f"{(slots * wall - solves) / tasks * 1e3:.1f} ms"
+        return f"{(slots * wall - solves) / trials * 1e3:.1f} ms"
 
     print("| executor | wall time | speed-up over sequential | mean solve | "
-          "slot time beyond the solves, per task |")
+          "slot time beyond the solves, per trial |")
     print("|---|---:|---:|---:|---:|")
     rows = [("sequential (jobs=1)", seq, m["sequential_solves_s"], 1),
             (f"process pool (jobs={args.jobs})", pool, m["pool_solves_s"], args.jobs),
@@ -162,20 +162,20 @@ def main() -> None:
             ("Ray local, first study on a new instance", m["ray_cold_s"],
              m["ray_cold_solves_s"], args.jobs)]
     for label, wall, solves, slots in rows:
-        print(f"| {label} | {wall:.2f} s | {seq / wall:.2f}× | {solves / tasks * 1e3:.0f} ms | "
+        print(f"| {label} | {wall:.2f} s | {seq / wall:.2f}× | {solves / trials * 1e3:.0f} ms | "
               f"{idle(wall, solves, slots)} |")
     print(f"| `--backend ray` end to end (start-up + first study + shutdown) | "
           f"{end_to_end:.2f} s | {seq / end_to_end:.2f}× | | |")
-    overhead_warm = (m["ray_warm_s"] - pool) / tasks
-    overhead_cold = (m["ray_cold_s"] - pool) / tasks
+    overhead_warm = (m["ray_warm_s"] - pool) / trials
+    overhead_cold = (m["ray_cold_s"] - pool) / trials
     print()
     print(f"Ray start-up (ray.init, num_cpus={args.jobs}): {m['ray_init_s']:.2f} s; "
           f"ray.shutdown: {m['ray_shutdown_s']:.2f} s")
-    print(f"Ray's overhead per task over the pool, (Ray wall − pool wall) / tasks: "
+    print(f"Ray's overhead per trial over the pool, (Ray wall − pool wall) / trials: "
           f"{overhead_warm * 1e3:+.1f} ms warm, {overhead_cold * 1e3:+.1f} ms on a new instance "
-          f"(its workers' start-up spread over {tasks} tasks)")
+          f"(its workers' start-up spread over {trials} trials)")
     if args.output:
-        report = {"tasks": tasks, "seeds": args.seeds, "episodes": args.episodes,
+        report = {"trials": trials, "seeds": args.seeds, "episodes": args.episodes,
                   "learners": LEARNERS, "jobs": args.jobs, "repeats": args.repeats,
                   "ray_version": ray_version, "runs": runs, "medians": m,
                   "speedup_pool": seq / pool, "speedup_ray_warm": seq / m["ray_warm_s"],
@@ -184,7 +184,7 @@ def main() -> None:
                   "ray_overhead_per_task_warm_s": overhead_warm,
                   "ray_overhead_per_task_cold_s": overhead_cold,
                   "slot_time_beyond_solves_per_task_s": {
-                      name: (slots * wall - solves) / tasks
+                      name: (slots * wall - solves) / trials
                       for name, (_, wall, solves, slots) in zip(
                           ("sequential", "pool", "ray_warm", "ray_cold"), rows, strict=True)}}
         args.output.write_text(json.dumps(report, indent=1) + "\n", encoding="utf-8")

@@ -394,7 +394,7 @@ def _validate_study(path: Path) -> None:
 
     plan = from_file(path)
     print(f"{printable(str(path))}: ok — comparison of {len(plan.variants)} runs × "
-          f"{plan.seeds} seeds ({len(plan.tasks)} solves)")
+          f"{plan.seeds} seeds ({len(plan.trials)} solves)")
 
 
 @app.command()

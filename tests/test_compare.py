@@ -49,7 +49,7 @@ def small() -> report.Comparison:
 def test_the_command_line_runs_the_product_of_specs_solvers_and_grid_values() -> None:
     plan = study.from_arguments([Q_SPEC, SPECS / "frozen_lake_4x4.yaml"], [],
                                 ["solver.time_limit=100,200"], [], 2)
-    assert len(plan.variants) == 4 and len(plan.tasks) == 8
+    assert len(plan.variants) == 4 and len(plan.trials) == 8
     assert [v.id for v in plan.variants] == [
         "frozen-lake-q-learning / q_learning solver.time_limit=100",
         "frozen-lake-q-learning / q_learning solver.time_limit=200",
@@ -85,17 +85,17 @@ def test_seeds_are_spawned_children_of_the_spec_seed_and_shared_by_its_variants(
 def test_a_learners_own_seeds_are_replaced_by_one_learner_per_task() -> None:
     (variant,) = study.from_arguments([Q_SPEC], [], [], FAST, 2).variants
     assert "solver.seeds=1" in variant.overrides  # the spec says seeds: 8
-    outcome = execute(variant.tasks[0])
+    outcome = execute(variant.trials[0])
     assert json.loads(outcome.result or "")["seeds"]["count"] == 1
 
 
 def test_each_run_is_an_ordinary_solve_reproducible_alone_with_its_seed() -> None:
     (variant,) = study.from_arguments([Q_SPEC], [], [], FAST, 2).variants
-    task = variant.tasks[1]
-    outcome = execute(task)
-    alone = api.solve(Q_SPEC, overrides=[*FAST, "solver.seeds=1"], seed=task.seed)
+    trial = variant.trials[1]
+    outcome = execute(trial)
+    alone = api.solve(Q_SPEC, overrides=[*FAST, "solver.seeds=1"], seed=trial.seed)
     assert without_times(alone.to_json()) == without_times(outcome.result or "")
-    done = runner.invoke(app, ["solve", str(Q_SPEC), "--seed", str(task.seed), "--json",
+    done = runner.invoke(app, ["solve", str(Q_SPEC), "--seed", str(trial.seed), "--json",
                                "--set", "solver.episodes=300", "--set", "solver.seeds=1"])
     assert without_times(done.stdout.strip()) == without_times(outcome.result or "")
 
@@ -103,7 +103,7 @@ def test_each_run_is_an_ordinary_solve_reproducible_alone_with_its_seed() -> Non
 def test_the_process_pool_gives_the_same_results_as_one_process(small: report.Comparison
                                                                 ) -> None:
     pooled = session.compare(small.plan, jobs=2)
-    assert [o.task for o in pooled.outcomes] == [o.task for o in small.outcomes]
+    assert [o.trial for o in pooled.outcomes] == [o.trial for o in small.outcomes]
     for a, b in zip(pooled.outcomes, small.outcomes, strict=True):
         assert a.status == b.status == "ok"
         assert without_times(a.result or "") == without_times(b.result or "")
@@ -134,11 +134,11 @@ def test_the_cache_runs_only_what_changed(tmp_path: Path) -> None:
 def test_a_cache_entry_is_trusted_only_as_far_as_it_checks_out(tmp_path: Path, capsys) -> None:
     """A cache shared with pull-request jobs: a result edited in place (a better
     optimality_ratio), another seed's entry copied over this one's, an entry that is /dev/zero
-    or not an entry at all — each a miss, and the task runs again (its own result back)."""
+    or not an entry at all — each a miss, and the trial runs again (its own result back)."""
     plan = study.from_arguments([Q_SPEC], ["q_learning"], [], FAST, 2)
     cache = tmp_path / "cache"
     first = session.compare(plan, jobs=1, cache=cache)
-    one, two = (cache / f"{t.key}.json" for t in plan.tasks)
+    one, two = (cache / f"{t.key}.json" for t in plan.trials)
     entry = json.loads(one.read_text())
     result = json.loads(entry["result"])
     result["optimality_ratio"] = 1.0
@@ -166,9 +166,9 @@ def test_a_cache_entry_with_a_malformed_curve_is_reported_without_it(tmp_path: P
     plan = study.from_arguments([Q_SPEC], ["q_learning"], [], FAST, 2)
     cache = tmp_path / "cache"
     session.compare(plan, jobs=1, cache=cache)
-    for task, curve in zip(plan.tasks, ("abc", [{"episode": "x", "return": [1]}, 5]),
+    for trial, curve in zip(plan.trials, ("abc", [{"episode": "x", "return": [1]}, 5]),
                            strict=True):
-        path = cache / f"{task.key}.json"
+        path = cache / f"{trial.key}.json"
         entry = json.loads(path.read_text())
         text = json.dumps({**json.loads(entry["result"]), "learning_curve": curve})
         path.write_text(json.dumps({**entry, "result": text,
@@ -184,7 +184,7 @@ def test_a_cache_that_cannot_be_written_is_a_warning(tmp_path: Path) -> None:
     output; one warning says the results were not kept."""
     plan = study.from_arguments([Q_SPEC], ["q_learning"], [], FAST, 1)
     cache = tmp_path / "cache"
-    (cache / f"{plan.tasks[0].key}.json").mkdir(parents=True)
+    (cache / f"{plan.trials[0].key}.json").mkdir(parents=True)
     out = tmp_path / "c.json"
     done = runner.invoke(app, ["compare", str(Q_SPEC), "--solver", "q_learning", "--seeds", "1",
                                *[a for s in FAST for a in ("--set", s)], "--jobs", "1", "-q",
@@ -614,16 +614,16 @@ def test_a_worker_that_dies_fails_its_task_and_is_replaced(monkeypatch: pytest.M
 
     real = runner_module.execute
 
-    def dies_on_the_second_seed(task: study.Trial) -> Outcome:
-        if task.index == 1:
+    def dies_on_the_second_seed(trial: study.Trial) -> Outcome:
+        if trial.index == 1:
             os._exit(9)  # as the kernel's out-of-memory killer would
-        return real(task)
+        return real(trial)
 
     monkeypatch.setattr(runner_module, "execute", dies_on_the_second_seed)  # forked workers see it
     plan = study.from_arguments([Q_SPEC], ["q_learning"], [], FAST, 4)
     got: list[Outcome] = []
-    runner_module.run_in_processes(plan.tasks, 2, got.append)
-    by_index = {o.task.index: o for o in got}
+    runner_module.run_in_processes(plan.trials, 2, got.append)
+    by_index = {o.trial.index: o for o in got}
     assert sorted(by_index) == [0, 1, 2, 3]
     assert by_index[1].status == "failed" and "worker process died" in (by_index[1].error or "")
     assert all(by_index[i].status == "ok" for i in (0, 2, 3))
@@ -682,16 +682,16 @@ def test_the_cache_is_bounded_and_keeps_the_entries_used_last(tmp_path: Path,
     plan = study.from_arguments([Q_SPEC], ["q_learning"], [], FAST, 3)
     cache = tmp_path / "cache"
     session.compare(plan, jobs=1, cache=cache)
-    paths = [cache / f"{t.key}.json" for t in plan.tasks]
-    for age, path in enumerate(paths):  # task 0 used longest ago
+    paths = [cache / f"{t.key}.json" for t in plan.trials]
+    for age, path in enumerate(paths):  # trial 0 used longest ago
         os.utime(path, (1_000 + age, 1_000 + age))
     size = max(p.stat().st_size for p in paths)
     monkeypatch.setattr(runner_module, "CACHE_BYTES", int(2.5 * size))
     monkeypatch.setattr(runner_module, "EVICT_TO", 0.9)  # room for 2 entries
     store = runner_module.Cache(cache)
-    assert store.get(plan.tasks[0]) is not None  # task 0 read: now the last used
+    assert store.get(plan.trials[0]) is not None  # trial 0 read: now the last used
     paths[2].unlink()
-    store.put(execute(plan.tasks[2]))  # written again: over the bound
+    store.put(execute(plan.trials[2]))  # written again: over the bound
     assert sorted(p.name for p in cache.iterdir()) == sorted([paths[0].name, paths[2].name])
 
 

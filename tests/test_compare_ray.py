@@ -1,5 +1,5 @@
 """`rlcli compare --backend ray`: the same bytes as the process pool, failures kept as failures,
-a missing Ray or an unreachable cluster as exit-2 errors, Ctrl-C as interrupted tasks.
+a missing Ray or an unreachable cluster as exit-2 errors, Ctrl-C as interrupted trials.
 
 Ray starts once for the module (2 CPUs); ``run_on_ray`` must reuse that instance and leave it
 running."""
@@ -70,11 +70,11 @@ def test_ray_gives_the_process_pools_bytes(ray_instance: Any) -> None:
     assert len(on_ray.outcomes) == len(in_pool.outcomes) == 6
 
     def key(o: Outcome) -> tuple[int, int]:
-        return o.task.run, o.task.index
+        return o.trial.run, o.trial.index
 
     for a, b in zip(sorted(on_ray.outcomes, key=key), sorted(in_pool.outcomes, key=key),
                     strict=True):
-        assert a.task == b.task
+        assert a.trial == b.trial
         assert (a.status, a.exit_code, a.error, a.cached) == (b.status, b.exit_code, None, False)
         assert a.status == "ok" and a.result is not None and b.result is not None
         assert without_wall_time(a.result) == without_wall_time(b.result)
@@ -90,9 +90,9 @@ def test_a_failed_task_is_recorded_and_the_others_finish(ray_instance: Any,
     copy = tmp_path / "gone.yaml"
     shutil.copy(LEARNER, copy)
     plan = from_arguments([copy, LEARNER], ["q_learning"], [], FAST, 2)
-    copy.unlink()  # after the plan was checked: its tasks fail when they run
+    copy.unlink()  # after the plan was checked: its trials fail when they run
     result = compare(plan, backend="ray", jobs=2)
-    statuses = [(o.task.spec, o.status, o.exit_code) for o in result.outcomes]
+    statuses = [(o.trial.spec, o.status, o.exit_code) for o in result.outcomes]
     assert statuses == [(str(copy), "failed", 2)] * 2 + [(str(LEARNER), "ok", 0)] * 2
     assert all("gone.yaml" in (o.error or "") for o in result.outcomes[:2])
     assert result.exit_code == 1  # a run failed (README: the comparison itself ran)
@@ -100,18 +100,18 @@ def test_a_failed_task_is_recorded_and_the_others_finish(ray_instance: Any,
 
 
 def test_a_dead_worker_fails_its_task() -> None:
-    task = small_plan().tasks[0]
-    outcome = ray_backend._failed(task, ray.exceptions.WorkerCrashedError())
-    assert (outcome.task, outcome.status, outcome.exit_code) == (task, "failed", 1)
+    trial = small_plan().trials[0]
+    outcome = ray_backend._failed(trial, ray.exceptions.WorkerCrashedError())
+    assert (outcome.trial, outcome.status, outcome.exit_code) == (trial, "failed", 1)
     assert outcome.error is not None and "WorkerCrashedError" in outcome.error
     assert "worker died" in outcome.error
 
 
 def test_missing_ray_names_the_install_command(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(sys.modules, "ray", None)
-    task = small_plan().tasks[0]
+    trial = small_plan().trials[0]
     with pytest.raises(SpecError) as error:
-        run([task], backend="ray", jobs=2, on_done=lambda o: None)
+        run([trial], backend="ray", jobs=2, on_done=lambda o: None)
     assert error.value.exit_code == 2
     assert str(error.value) == '--backend ray needs Ray: python -m pip install "rlcli[ray]"'
     run([], backend="ray", jobs=2, on_done=lambda o: None)  # nothing to run: no Ray needed
@@ -131,7 +131,7 @@ def test_an_unreachable_address_is_an_exit_2_error(how: str,
     if how == "RAY_ADDRESS":
         monkeypatch.setenv("RAY_ADDRESS", address)
     with pytest.raises(SpecError) as error:
-        ray_backend.run_on_ray(small_plan().tasks[:1], 2, lambda o: None,
+        ray_backend.run_on_ray(small_plan().trials[:1], 2, lambda o: None,
                                address if how == "--address" else None)
     assert error.value.exit_code == 2
     flag = f"--address {address}" if how == "--address" else f"RAY_ADDRESS={address}"
@@ -147,14 +147,14 @@ def test_a_local_ray_that_cannot_start_is_an_rlcli_error(monkeypatch: pytest.Mon
     monkeypatch.setattr(ray, "is_initialized", lambda: False)
     monkeypatch.setattr(ray, "init", broken)
     with pytest.raises(RlcliError) as error:
-        ray_backend.run_on_ray(small_plan().tasks[:1], 2, lambda o: None, None)
+        ray_backend.run_on_ray(small_plan().trials[:1], 2, lambda o: None, None)
     assert error.value.exit_code == 1
     assert str(error.value) == ("--backend ray: cannot start a local Ray instance "
                                 "(No space left on device)")
 
 
 def test_ctrl_c_cancels_the_rest_as_interrupted(ray_instance: Any) -> None:
-    # Longer tasks (~0.2 s each), so that the others are still running or queued at Ctrl-C.
+    # Longer trials (~0.2 s each), so that the others are still running or queued at Ctrl-C.
     plan = from_arguments([LEARNER], ["q_learning", "sarsa"], [], ["solver.episodes=50000"], 3)
     seen: list[Outcome] = []
 
@@ -166,18 +166,18 @@ def test_ctrl_c_cancels_the_rest_as_interrupted(ray_instance: Any) -> None:
     assert result.interrupted and result.exit_code == 130
     statuses = [o.status for o in result.outcomes]
     assert statuses.count("ok") == len(seen) == 1
-    assert statuses.count("interrupted") == len(plan.tasks) - 1
+    assert statuses.count("interrupted") == len(plan.trials) - 1
     assert ray_instance.is_initialized()
     # Cancelled, not left running: Ray's two CPUs are free again at once.
     deadline = time.monotonic() + 10
     while ray_instance.available_resources().get("CPU", 0) < 2:
-        assert time.monotonic() < deadline, "the cancelled tasks still hold Ray's CPUs"
+        assert time.monotonic() < deadline, "the cancelled trials still hold Ray's CPUs"
         time.sleep(0.05)
 
 
 def test_a_task_carries_its_spec_and_files_to_a_node_without_them(tmp_path: Path) -> None:
-    """Issue 19 §3: tasks carried spec paths, so a cluster needed a shared file system. A
-    task's Bundle (the spec and the arrays it reads, here a .npz and a .csv named relative to
+    """Issue 19 §3: trials carried spec paths, so a cluster needed a shared file system. A
+    trial's Bundle (the spec and the arrays it reads, here a .npz and a .csv named relative to
     it, one of them through '..') solves with the originals gone, to the same bytes."""
     from rlcli.compare.ray_backend import Bundle, execute_shipped
     from rlcli.compare.runner import execute
@@ -190,13 +190,13 @@ def test_a_task_carries_its_spec_and_files_to_a_node_without_them(tmp_path: Path
     (here / "files.yaml").write_text(text)
     shutil.copy(SPECS / "tabular_files_P.npz", tmp_path / "repo" / "data" / "P.npz")
     shutil.copy(SPECS / "tabular_files_R.csv", here / "tabular_files_R.csv")
-    task = from_arguments([here / "files.yaml"], [], [], [], 1).tasks[0]
-    assert set(task.reads) == {"../data/P.npz", "tabular_files_R.csv"}
-    expected = execute(task)
-    bundle = Bundle.of(task)
+    trial = from_arguments([here / "files.yaml"], [], [], [], 1).trials[0]
+    assert set(trial.reads) == {"../data/P.npz", "tabular_files_R.csv"}
+    expected = execute(trial)
+    bundle = Bundle.of(trial)
     shutil.rmtree(tmp_path / "repo")  # the node has none of the files
-    shipped = execute_shipped(task, bundle)
-    assert shipped.task == task and shipped.status == "ok", shipped.error
+    shipped = execute_shipped(trial, bundle)
+    assert shipped.trial == trial and shipped.status == "ok", shipped.error
     assert without_wall_time(shipped.result or "") == without_wall_time(expected.result or "")
 
 

@@ -1,17 +1,17 @@
-"""``rlcli compare --backend ray``: the comparison's tasks as Ray tasks, on a local Ray instance
+"""``rlcli compare --backend ray``: the comparison's trials as Ray tasks, on a local Ray instance
 or an existing cluster (``--address``).
 
-Each task is the same ``runner.execute`` the process pool runs — an ordinary ``rlcli.solve``
+Each trial is the same ``runner.execute`` the process pool runs — an ordinary ``rlcli.solve``
 whose result comes back as its JSON text inside an ``Outcome`` (a frozen dataclass of plain
 data, which Ray pickles like any return value) — so Ray gives the same bytes as the other
 backends, apart from ``wall_time_s``. Outcomes are streamed to ``on_done`` as they finish
-(``ray.wait`` one at a time), a task whose worker dies is a failed outcome like any other, and
+(``ray.wait`` one at a time), a trial whose worker dies is a failed outcome like any other, and
 Ctrl-C or SIGTERM cancels what is still pending so the session can record it as interrupted
 (``ray.init`` installs handlers of its own, which abort the command on SIGTERM: the command's
 are put back).
 
-Each task carries its spec: the spec file and the files it reads (``{file: ...}`` arrays,
-``{kind: result}`` policies) go into Ray's object store once (a ``Bundle``), and the task writes
+Each trial carries its spec: the spec file and the files it reads (``{file: ...}`` arrays,
+``{kind: result}`` policies) go into Ray's object store once (a ``Bundle``), and the trial writes
 them into a temporary directory of its node and solves from there, so a cluster needs no shared
 file system (a file named by an absolute path must be at that path on every node). rlcli must be
 installed in the workers' Python. Ray is an optional dependency (the ``ray`` extra), imported
@@ -100,7 +100,7 @@ def _start(ray: ModuleType, jobs: int, address: str | None) -> bool:
     }
     if address is None:
         options["num_cpus"] = jobs
-    else:  # a cluster's own resources decide how many tasks run at once
+    else:  # a cluster's own resources decide how many trials run at once
         options["address"] = address
         reason = _unreachable(address)
         if reason is not None:
@@ -143,9 +143,9 @@ def _first_line(exc: BaseException) -> str:
                 type(exc).__name__)
 
 
-def _failed(task: Trial, exc: BaseException) -> Outcome:
-    """A task Ray could not finish — its worker crashed or was killed (out of memory), its node
-    was lost, it was cancelled — is failed, as a dead worker's task of the process pool is, not
+def _failed(trial: Trial, exc: BaseException) -> Outcome:
+    """A trial Ray could not finish — its worker crashed or was killed (out of memory), its node
+    was lost, it was cancelled — is failed, as a dead worker's trial of the process pool is, not
     a lost comparison. (``execute`` never raises for a solve's own errors; a ``RayTaskError``
     here is a bug, reported by its original exception.)"""
     cause = getattr(exc, "cause", None)
@@ -153,22 +153,22 @@ def _failed(task: Trial, exc: BaseException) -> Outcome:
         error = f"{type(cause).__name__}: {_first_line(cause)}"
     else:
         error = f"the Ray task failed: {type(exc).__name__} ({_first_line(exc)})"
-    return Outcome(task, "failed", 1, error=error)
+    return Outcome(trial, "failed", 1, error=error)
 
 
 @dataclass(frozen=True)
 class Bundle:
     """A spec file and the files it reads, by the names the spec gives them (relative to its
-    folder): what a task needs on a node that does not share this machine's files."""
+    folder): what a trial needs on a node that does not share this machine's files."""
 
     spec_name: str
     spec: bytes
     files: tuple[tuple[str, bytes], ...]
 
     @classmethod
-    def of(cls, task: Trial) -> Bundle:
-        path = Path(task.spec)
-        files = tuple((name, _contents(path.parent / name)) for name in task.reads
+    def of(cls, trial: Trial) -> Bundle:
+        path = Path(trial.spec)
+        files = tuple((name, _contents(path.parent / name)) for name in trial.reads
                       if not Path(name).is_absolute() and (path.parent / name).is_file())
         return cls(path.name, _contents(path), files)
 
@@ -184,7 +184,7 @@ class Bundle:
         return home / self.spec_name
 
 
-# The most a file a task reads may hold (the loaders bound each kind of file far lower).
+# The most a file a trial reads may hold (the loaders bound each kind of file far lower).
 FILE_BYTES = 1 << 30
 
 
@@ -195,41 +195,41 @@ def _contents(path: Path) -> bytes:
     return raw
 
 
-def _put(ray: ModuleType, task: Trial) -> Any:
-    """The task's ``Bundle`` in Ray's object store, or why its files cannot be read."""
+def _put(ray: ModuleType, trial: Trial) -> Any:
+    """The trial's ``Bundle`` in Ray's object store, or why its files cannot be read."""
     try:
-        return ray.put(Bundle.of(task))
+        return ray.put(Bundle.of(trial))
     except OSError as exc:
-        return f"{task.spec}: its spec or a file it reads cannot be read now " \
+        return f"{trial.spec}: its spec or a file it reads cannot be read now " \
                f"({exc.strerror or type(exc).__name__})"
 
 
-def execute_shipped(task: Trial, bundle: Bundle) -> Outcome:
-    """``runner.execute`` on a node: the task's spec and files unpacked into a temporary
-    directory, the outcome given back under the task as planned (its spec's own path)."""
+def execute_shipped(trial: Trial, bundle: Bundle) -> Outcome:
+    """``runner.execute`` on a node: the trial's spec and files unpacked into a temporary
+    directory, the outcome given back under the trial as planned (its spec's own path)."""
     with tempfile.TemporaryDirectory(prefix="rlcli-task-") as tmp:
         spec = bundle.unpack(Path(tmp))
-        outcome = execute(replace(task, spec=str(spec)))
-    # an error names the spec's own folder, as it would where the task was planned
+        outcome = execute(replace(trial, spec=str(spec)))
+    # an error names the spec's own folder, as it would where the trial was planned
     error = (None if outcome.error is None else
-             outcome.error.replace(str(spec.parent), str(Path(task.spec).parent)))
-    return replace(outcome, task=task, error=error)
+             outcome.error.replace(str(spec.parent), str(Path(trial.spec).parent)))
+    return replace(outcome, trial=trial, error=error)
 
 
-def run_on_ray(tasks: list[Trial], jobs: int, on_done: OnDone, address: str | None) -> None:
-    """Run the tasks on Ray, each a remote ``runner.execute`` with one CPU, handing each
+def run_on_ray(trials: list[Trial], jobs: int, on_done: OnDone, address: str | None) -> None:
+    """Run the trials on Ray, each a remote ``runner.execute`` with one CPU, handing each
     outcome to ``on_done`` as it finishes (in the order they finish).
 
     Ray starts locally with ``num_cpus=jobs`` (or joins ``address``) unless it is already
     initialized in this process, and is shut down at the end only if it was started here.
-    On Ctrl-C (or any error, e.g. from ``on_done``) the pending tasks are cancelled, their
+    On Ctrl-C (or any error, e.g. from ``on_done``) the pending trials are cancelled, their
     workers killed, and the exception raised again: the session then records the unfinished
-    tasks as ``interrupted``."""
-    if not tasks:  # everything came from the cache: no Ray to start
+    trials as ``interrupted``."""
+    if not trials:  # everything came from the cache: no Ray to start
         return
     ray = _import_ray()
     started = _start(ray, jobs, address)
-    pending: dict[Any, Trial] = {}  # ObjectRef -> its task
+    pending: dict[Any, Trial] = {}  # ObjectRef -> its trial
     try:
         remote = ray.remote(execute_shipped).options(
             # No runtime_env for thread limits: Ray gives a 1-CPU task OMP_NUM_THREADS=1 (which
@@ -239,22 +239,22 @@ def run_on_ray(tasks: list[Trial], jobs: int, on_done: OnDone, address: str | No
         # (spec, the files it reads) -> its Bundle in the object store, or why not: variants
         # of one spec may read other files (--set problem.rewards.file=...)
         bundles: dict[tuple[str, tuple[str, ...]], Any] = {}
-        for task in tasks:  # one at a time: an interrupt meanwhile cancels what was submitted
-            what = (task.spec, task.reads)
+        for trial in trials:  # one at a time: an interrupt meanwhile cancels what was submitted
+            what = (trial.spec, trial.reads)
             if what not in bundles:
-                bundles[what] = _put(ray, task)
+                bundles[what] = _put(ray, trial)
             if isinstance(bundles[what], str):  # gone since the plan was checked
-                on_done(Outcome(task, "failed", 2, error=bundles[what]))
+                on_done(Outcome(trial, "failed", 2, error=bundles[what]))
                 continue
-            pending[remote.remote(task, bundles[what])] = task
+            pending[remote.remote(trial, bundles[what])] = trial
         while pending:  # with a timeout: a signal's handler runs between two waits
             ready, _ = ray.wait(list(pending), num_returns=1, timeout=WAIT_S)
             for ref in ready:
-                task = pending.pop(ref)
+                trial = pending.pop(ref)
                 try:
                     outcome = ray.get(ref)
                 except ray.exceptions.RayError as exc:
-                    outcome = _failed(task, exc)
+                    outcome = _failed(trial, exc)
                 on_done(outcome)
     except BaseException:
         for ref in pending:

@@ -159,8 +159,8 @@ class Comparison:
                          f"{_interval(r.new.ci95)}")
         for o in self.outcomes:
             if o.status == "failed":
-                v = self.plan.variants[o.task.run]
-                lines.append(f"run failed: {v.id}, seed {o.task.seed}: "
+                v = self.plan.variants[o.trial.run]
+                lines.append(f"run failed: {v.id}, seed {o.trial.seed}: "
                              f"{(o.error or '').splitlines()[0] if o.error else 'failed'}")
         return lines
 
@@ -207,8 +207,8 @@ class Comparison:
         }
 
     def _result(self, o: Outcome, scores: dict[str, float] | None) -> dict[str, Any]:
-        v = self.plan.variants[o.task.run]
-        row: dict[str, Any] = {"run": v.id, "seed_index": o.task.index, "seed": o.task.seed,
+        v = self.plan.variants[o.trial.run]
+        row: dict[str, Any] = {"run": v.id, "seed_index": o.trial.index, "seed": o.trial.seed,
                                "status": o.status, "exit_code": o.exit_code,
                                "cached": o.cached}
         if scores is not None:
@@ -227,7 +227,7 @@ class Comparison:
         writer.writerow(["run", "seed", "metric", "value"])
         for o, found in zip(self.outcomes, self.scores, strict=True):
             for metric, value in (found or {}).items():
-                writer.writerow([self.plan.variants[o.task.run].id, o.task.seed, metric,
+                writer.writerow([self.plan.variants[o.trial.run].id, o.trial.seed, metric,
                                  repr(value)])
         return out.getvalue()
 
@@ -262,7 +262,7 @@ def summarize(plan: Plan, outcomes: Sequence[Outcome], *, backend: str, jobs: in
               baseline: Mapping[str, Any] | None = None) -> Comparison:
     """The statistics of a comparison's outcomes. Each result is read once, for its measures
     and learning curve, and not kept (a learner's JSON holds a row per episode)."""
-    ordered = tuple(sorted(outcomes, key=lambda o: (o.task.run, o.task.index)))
+    ordered = tuple(sorted(outcomes, key=lambda o: (o.trial.run, o.trial.index)))
     by_run: list[list[dict[str, float]]] = [[] for _ in plan.variants]
     curves_of: list[list[tuple[str, np.ndarray, np.ndarray]]] = [[] for _ in plan.variants]
     scores: list[dict[str, float] | None] = []
@@ -273,10 +273,10 @@ def summarize(plan: Plan, outcomes: Sequence[Outcome], *, backend: str, jobs: in
         result = json.loads(o.result)
         found = measures_of(result)
         scores.append(found)
-        by_run[o.task.run].append(found)
+        by_run[o.trial.run].append(found)
         curve = learning_curve(result)
         if curve is not None:
-            curves_of[o.task.run].append(curve)
+            curves_of[o.trial.run].append(curve)
     measured = tuple(tuple(rows) for rows in by_run)
     reported = {m for rows in measured for row in rows for m in row}
     metrics = plan.metrics or _default_metrics(measured, reported)

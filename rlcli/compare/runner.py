@@ -1,9 +1,9 @@
-"""Running a comparison's tasks: one after another, on a local process pool, or on Ray.
+"""Running a comparison's trials: one after another, on a local process pool, or on Ray.
 
-Every task is an ordinary ``rlcli.solve`` whose result comes back as its JSON text, so any
+Every trial is an ordinary ``rlcli.solve`` whose result comes back as its JSON text, so any
 executor gives the same bytes (apart from ``wall_time_s``). Outcomes are handed to ``on_done``
-as they finish; a failed task is an outcome like any other, and an interrupt (Ctrl-C) stops the
-executor, leaving the tasks that had not finished as ``interrupted``.
+as they finish; a failed trial is an outcome like any other, and an interrupt (Ctrl-C) stops the
+executor, leaving the trials that had not finished as ``interrupted``.
 """
 
 from __future__ import annotations
@@ -31,10 +31,10 @@ OnDone = Callable[["Outcome"], None]
 
 @dataclass(frozen=True)
 class Outcome:
-    """What became of a task: ``ok`` (its result JSON), ``failed`` (the error, with the exit
+    """What became of a trial: ``ok`` (its result JSON), ``failed`` (the error, with the exit
     code ``rlcli solve`` would give) or ``interrupted`` (not finished)."""
 
-    task: Trial
+    trial: Trial
     status: str
     exit_code: int
     result: str | None = None
@@ -50,13 +50,13 @@ class Outcome:
 _WARM: set[str] = set()
 
 
-def execute(task: Trial) -> Outcome:
-    """Solve one task (in whatever process runs it); never raises for rlcli's errors."""
-    outcome = _attempt(task)
-    if outcome.status == "ok" and task.algorithm not in _WARM:
-        _WARM.add(task.algorithm)
+def execute(trial: Trial) -> Outcome:
+    """Solve one trial (in whatever process runs it); never raises for rlcli's errors."""
+    outcome = _attempt(trial)
+    if outcome.status == "ok" and trial.algorithm not in _WARM:
+        _WARM.add(trial.algorithm)
         if not _trained_a_network(outcome):
-            outcome = _attempt(task)
+            outcome = _attempt(trial)
     return outcome
 
 
@@ -64,43 +64,43 @@ def _trained_a_network(outcome: Outcome) -> bool:
     return outcome.result is not None and "network" in json.loads(outcome.result)
 
 
-def _attempt(task: Trial) -> Outcome:
+def _attempt(trial: Trial) -> Outcome:
     from ..api import solve
 
     try:
-        result = solve(task.spec, overrides=list(task.overrides), solver=task.solver,
-                       seed=task.seed)
+        result = solve(trial.spec, overrides=list(trial.overrides), solver=trial.solver,
+                       seed=trial.seed)
     except RlcliError as exc:
-        return Outcome(task, "failed", exc.exit_code, error=str(exc))
+        return Outcome(trial, "failed", exc.exit_code, error=str(exc))
     except MemoryError:
-        return Outcome(task, "failed", 1, error="out of memory")
+        return Outcome(trial, "failed", 1, error="out of memory")
     except Exception as exc:  # a bug: reported with the others, not a lost comparison
-        return Outcome(task, "failed", 1, error=f"{type(exc).__name__}: {exc}")
-    return finished(task, result.to_json(), result.converged)
+        return Outcome(trial, "failed", 1, error=f"{type(exc).__name__}: {exc}")
+    return finished(trial, result.to_json(), result.converged)
 
 
-def finished(task: Trial, result: str, converged: bool, *, cached: bool = False) -> Outcome:
-    """A task that solved: exit code 0, or 3 where the solver did not meet its criterion (as
+def finished(trial: Trial, result: str, converged: bool, *, cached: bool = False) -> Outcome:
+    """A trial that solved: exit code 0, or 3 where the solver did not meet its criterion (as
     ``rlcli solve`` gives)."""
-    return Outcome(task, "ok", 0 if converged else 3, result, cached=cached)
+    return Outcome(trial, "ok", 0 if converged else 3, result, cached=cached)
 
 
-def run_sequentially(tasks: list[Trial], on_done: OnDone) -> None:
-    for task in tasks:
-        on_done(execute(task))
+def run_sequentially(trials: list[Trial], on_done: OnDone) -> None:
+    for trial in trials:
+        on_done(execute(trial))
 
 
-def run_in_processes(tasks: list[Trial], jobs: int, on_done: OnDone) -> None:
-    """``jobs`` worker processes (``rlcli.workers``), each fed one task at a time. A worker
-    that dies fails its task, not the others', and is replaced; on an interrupt every worker
+def run_in_processes(trials: list[Trial], jobs: int, on_done: OnDone) -> None:
+    """``jobs`` worker processes (``rlcli.workers``), each fed one trial at a time. A worker
+    that dies fails its trial, not the others', and is replaced; on an interrupt every worker
     is stopped at once and what finished is kept."""
     def done(index: int, outcome: Outcome | Died) -> None:
         if isinstance(outcome, Died):  # killed, out of memory
-            outcome = Outcome(tasks[index], "failed", 1, error="the worker process died "
+            outcome = Outcome(trials[index], "failed", 1, error="the worker process died "
                                                                f"(exit code {outcome.exit_code})")
         on_done(outcome)
 
-    workers.run(tasks, jobs, execute, done)
+    workers.run(trials, jobs, execute, done)
 
 
 # A cache entry holds one result; one of 60,000 episodes is ~4 MB. Past this it is not read.
@@ -108,16 +108,16 @@ CACHE_ENTRY_BYTES = 256 << 20
 # A cache's bound: past it, the entries used longest ago are removed, down to EVICT_TO of it.
 CACHE_BYTES = 4 << 30
 EVICT_TO = 0.8
-ENTRY_NAME = re.compile(r"[0-9a-f]{32}\.json")  # a task key's file (``study.cache_key``)
+ENTRY_NAME = re.compile(r"[0-9a-f]{32}\.json")  # a trial key's file (``study.cache_key``)
 
 
 class Cache:
-    """Results kept by task key (``DIR/<key>.json``): a study run again only runs what
+    """Results kept by trial key (``DIR/<key>.json``): a study run again only runs what
     changed. Writes are atomic, so an interrupted write leaves no half file.
 
     A cache may be shared with other jobs (a CI cache restored for a pull request), so an entry
     is trusted only as far as it checks out: a regular file of bounded size holding its own key
-    and the SHA-256 of its result, both matching — anything else is a miss, and the task runs.
+    and the SHA-256 of its result, both matching — anything else is a miss, and the trial runs.
     A cache is an optimization: an entry that cannot be written is a warning, not a failure.
     It holds at most CACHE_BYTES: an entry's modification time is when it was last written or
     read, and past the bound the oldest go first."""
@@ -146,9 +146,9 @@ class Cache:
                     found.append((stat.st_mtime, stat.st_size, path))
         return found
 
-    def get(self, task: Trial) -> Outcome | None:
-        path = self.directory / f"{task.key}.json"
-        entry = self._read(path, task.key)
+    def get(self, trial: Trial) -> Outcome | None:
+        path = self.directory / f"{trial.key}.json"
+        entry = self._read(path, trial.key)
         if entry is None:
             self.misses += 1
             return None
@@ -156,7 +156,7 @@ class Cache:
             os.utime(path)
         text, converged = entry
         self.hits += 1
-        return finished(task, text, converged, cached=True)
+        return finished(trial, text, converged, cached=True)
 
     @staticmethod
     def _read(path: Path, key: str) -> tuple[str, bool] | None:
@@ -166,16 +166,16 @@ class Cache:
             text = entry["result"]
             if not isinstance(text, str) or entry["key"] != key \
                     or entry["sha256"] != _digest(text):
-                return None  # another task's result, or a changed one
+                return None  # another trial's result, or a changed one
             converged = json.loads(text)["converged"]
         except (Unreadable, ValueError, RecursionError, KeyError, TypeError):
-            return None  # not an entry of this cache: run the task again
+            return None  # not an entry of this cache: run the trial again
         return text, bool(converged)
 
     def put(self, outcome: Outcome) -> None:
         if outcome.status != "ok" or outcome.result is None:
             return
-        key = outcome.task.key
+        key = outcome.trial.key
         entry = {"key": key, "sha256": _digest(outcome.result), "result": outcome.result}
         data = json.dumps(entry).encode("utf-8")
         try:
@@ -207,15 +207,15 @@ def _digest(text: str) -> str:
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
-def split_cached(tasks: Iterable[Trial], cache: Cache | None) -> tuple[list[Outcome], list[Trial]]:
-    """(outcomes found in the cache, tasks still to run)."""
+def split_cached(trials: Iterable[Trial], cache: Cache | None) -> tuple[list[Outcome], list[Trial]]:
+    """(outcomes found in the cache, trials still to run)."""
     if cache is None:
-        return [], list(tasks)
+        return [], list(trials)
     found, todo = [], []
-    for task in tasks:
-        hit = cache.get(task)
+    for trial in trials:
+        hit = cache.get(trial)
         if hit is None:
-            todo.append(task)
+            todo.append(trial)
         else:
             found.append(hit)
     return found, todo

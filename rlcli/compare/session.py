@@ -1,4 +1,4 @@
-"""A comparison end to end: its plan's tasks, minus what the cache has, run on a backend, with
+"""A comparison end to end: its plan's trials, minus what the cache has, run on a backend, with
 each outcome kept as it arrives (so an interrupt loses only the unfinished), then summarized."""
 
 from __future__ import annotations
@@ -23,24 +23,24 @@ from .study import Plan, Trial
 BACKENDS = ("process", "ray")
 
 
-def run(tasks: list[Trial], *, backend: str, jobs: int, on_done: OnDone,
+def run(trials: list[Trial], *, backend: str, jobs: int, on_done: OnDone,
         address: str | None = None) -> None:
-    """Run the tasks on the backend; ``on_done`` sees each outcome as it arrives."""
+    """Run the trials on the backend; ``on_done`` sees each outcome as it arrives."""
     if backend == "ray":
         from .ray_backend import run_on_ray
 
-        run_on_ray(tasks, jobs, on_done, address)
-    elif jobs <= 1 or len(tasks) <= 1:
-        run_sequentially(tasks, on_done)
+        run_on_ray(trials, jobs, on_done, address)
+    elif jobs <= 1 or len(trials) <= 1:
+        run_sequentially(trials, on_done)
     else:
-        run_in_processes(tasks, min(jobs, len(tasks)), on_done)
+        run_in_processes(trials, min(jobs, len(trials)), on_done)
 
 
 def compare(plan: Plan, *, backend: str = "process", jobs: int | None = None,
             address: str | None = None, cache: Path | None = None,
             baseline: Mapping[str, Any] | None = None,
             on_done: Callable[[Outcome], None] | None = None) -> Comparison:
-    """Run every task of ``plan`` (each an ordinary ``rlcli.solve``) and summarize them.
+    """Run every trial of ``plan`` (each an ordinary ``rlcli.solve``) and summarize them.
 
     ``jobs`` defaults to the machine's cores; ``cache`` is a directory of earlier results;
     ``baseline`` a comparison's JSON to check for regressions; ``on_done`` sees each outcome
@@ -49,11 +49,11 @@ def compare(plan: Plan, *, backend: str = "process", jobs: int | None = None,
     jobs = jobs or cores()
     start = time.perf_counter()
     store = None if cache is None else Cache(cache)
-    found, todo = split_cached(plan.tasks, store)
+    found, todo = split_cached(plan.trials, store)
     outcomes: dict[tuple[int, int], Outcome] = {}
 
     def keep(outcome: Outcome) -> None:
-        outcomes[(outcome.task.run, outcome.task.index)] = outcome
+        outcomes[(outcome.trial.run, outcome.trial.index)] = outcome
         if store is not None and not outcome.cached:
             store.put(outcome)
         if on_done is not None:
@@ -66,9 +66,9 @@ def compare(plan: Plan, *, backend: str = "process", jobs: int | None = None,
         run(todo, backend=backend, jobs=jobs, on_done=keep, address=address)
     except KeyboardInterrupt:
         interrupted = True
-    for task in todo:
-        if (task.run, task.index) not in outcomes:
-            outcomes[(task.run, task.index)] = Outcome(task, "interrupted", 130)
+    for trial in todo:
+        if (trial.run, trial.index) not in outcomes:
+            outcomes[(trial.run, trial.index)] = Outcome(trial, "interrupted", 130)
     hits = None if store is None else (store.hits, store.misses)
     return summarize(plan, list(outcomes.values()), backend=backend, jobs=jobs,
                      wall_time_s=time.perf_counter() - start, interrupted=interrupted,

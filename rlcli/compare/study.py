@@ -101,7 +101,7 @@ class Variant:
     seeds: tuple[int, ...]
     expect: Expect = field(default_factory=dict)
     problem_key: str = ""  # a hash of the normalized problem: the same problem, the same table
-    tasks: tuple[Trial, ...] = ()
+    trials: tuple[Trial, ...] = ()
 
     @property
     def id(self) -> str:
@@ -117,8 +117,8 @@ class Plan:
     source: str  # the comparison file, or "command line"
 
     @property
-    def tasks(self) -> list[Trial]:
-        return [t for v in self.variants for t in v.tasks]
+    def trials(self) -> list[Trial]:
+        return [t for v in self.variants for t in v.trials]
 
 
 def seeds_of(seed: int, count: int) -> tuple[int, ...]:
@@ -204,7 +204,7 @@ def _grid_axis(text: str) -> tuple[str, list[Any]]:
 
 def _variant(spec: str, solver: str | None, sets: list[str], distinct: list[str],
              label: str | None, expect: Expect | None, seeds: int) -> Variant:
-    """Load and check a variant as ``rlcli validate`` would, and make its tasks. Its label is
+    """Load and check a variant as ``rlcli validate`` would, and make its trials. Its label is
     ``label``, else its algorithm and the settings in ``distinct`` (those that set it apart from
     the other variants); settings of the problem make it another problem."""
     loaded = load(spec, overrides=sets, solver=solver)
@@ -214,7 +214,7 @@ def _variant(spec: str, solver: str | None, sets: list[str], distinct: list[str]
                                    "(--solver ppo, dqn, sac, td3 or ddpg)")])
     config = type(loaded.spec.solver)
     if "seeds" in config.model_fields and loaded.spec.solver.seeds != 1:
-        # The comparison's seeds replace a learner's own: one learner per task.
+        # The comparison's seeds replace a learner's own: one learner per trial.
         sets = [*sets, "solver.seeds=1"]
         loaded = load(spec, overrides=sets, solver=solver)
     prepare(loaded)
@@ -232,15 +232,15 @@ def _variant(spec: str, solver: str | None, sets: list[str], distinct: list[str]
                       {**(loaded.spec.expect or {}), **(expect or {})}, key)
     reads = tuple(dict.fromkeys(_files(normalized_spec(loaded))))
     digests = file_digests(loaded, reads)  # read once, not once a seed
-    tasks = tuple(Trial(0, i, s, spec, tuple(sets), solver, algorithm,
+    trials = tuple(Trial(0, i, s, spec, tuple(sets), solver, algorithm,
                         cache_key(loaded, s, digests), reads)
                   for i, s in enumerate(seed_values))
-    return replace(variant, tasks=tasks)
+    return replace(variant, trials=trials)
 
 
 def _distinct(variants: list[Variant]) -> list[Variant]:
     """Group the variants by problem, name each problem once, number the variants (their
-    tasks learn their index) and make the rows' ids unique: two specs of the same problem
+    trials learn their index) and make the rows' ids unique: two specs of the same problem
     share a table (named after the first), two problems of the same name get ``name (2)``,
     and a second unlabelled ``q_learning`` row of a problem becomes ``q_learning #2``."""
     names: dict[str, str] = {}
@@ -260,8 +260,8 @@ def _distinct(variants: list[Variant]) -> list[Variant]:
             n += 1
             label = f"{v.label} #{n}"
         ids.add(f"{problem} / {label}")
-        tasks = tuple(replace(t, run=i) for t in v.tasks)
-        out.append(replace(v, problem=problem, label=label, tasks=tasks))
+        trials = tuple(replace(t, run=i) for t in v.trials)
+        out.append(replace(v, problem=problem, label=label, trials=trials))
     return out
 
 

@@ -80,14 +80,14 @@ def _table(c: Comparison, problem: str, members: list[int]) -> RenderableType:
     table.add_column("runs", justify="right")
     for i in members:
         v = c.plan.variants[i]
-        done = sum(1 for o in c.outcomes if o.task.run == i and o.status == "ok")
+        done = sum(1 for o in c.outcomes if o.trial.run == i and o.status == "ok")
         cells = []
         for m in shown:
             a = c.aggregates.get((i, m))
             cells.append(_mean(a))
             if m == primary:
                 cells += [_iqm(a), "—" if a is None or a.rank is None else f"{a.rank:g}"]
-        cells.append(f"{done}/{len(v.tasks)}")
+        cells.append(f"{done}/{len(v.trials)}")
         table.add_row(v.label, *cells)
     return table
 
@@ -199,9 +199,9 @@ class ProgressBar:
             )
 
             self.bar = Progress(TextColumn("runs"), BarColumn(), MofNCompleteColumn(),
-                                TimeElapsedColumn(), TextColumn("{task.description}"),
+                                TimeElapsedColumn(), TextColumn("{trial.description}"),
                                 console=Console(stderr=True), transient=True)
-            self.task = self.bar.add_task("", total=len(plan.tasks))
+            self.trial = self.bar.add_task("", total=len(plan.trials))
             self.bar.start()
 
     def __call__(self, outcome: Outcome) -> None:
@@ -216,8 +216,8 @@ class ProgressBar:
 
                 self.measure = next((m for m in PRIMARY if m in found), None)
             if self.measure in found:
-                self.sums.setdefault(outcome.task.run, []).append(found[self.measure])
-        self.bar.update(self.task, advance=1, description=self._leaders())
+                self.sums.setdefault(outcome.trial.run, []).append(found[self.measure])
+        self.bar.update(self.trial, advance=1, description=self._leaders())
 
     def _leaders(self) -> str:
         if not self.sums or self.measure not in MEASURES:
