@@ -368,7 +368,7 @@ def prepare(loaded: Loaded, *, simulating: bool = False,
 
             model = discretize(model, spec.discretize)
         entry = entry_of(spec.solver)
-        if not simulating and entry is not None and entry.check is not None:
+        if not simulating and entry.check is not None:
             entry.check(model, spec.solver, loaded.directory)
         if model.family in SYSTEM_FAMILIES:
             return Prepared(loaded, model, None)

@@ -162,14 +162,16 @@ _HELD = {signal.SIGINT, signal.SIGTERM}
 
 @contextlib.contextmanager
 def signals_held() -> Iterator[None]:
-    """SIGINT and SIGTERM held (delivered when this ends) in this thread, where the system
-    can hold them (not on Windows)."""
-    if hasattr(signal, "pthread_sigmask"):
-        signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
+    """SIGINT and SIGTERM held in this thread (delivered when this ends, unless an enclosing
+    hold goes on), where the system can hold them (not on Windows)."""
+    if not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    before = signal.pthread_sigmask(signal.SIG_BLOCK, _HELD)
     try:
         yield
     finally:
-        _unhold()
+        signal.pthread_sigmask(signal.SIG_SETMASK, before)
 
 
 def _unhold() -> None:

@@ -704,3 +704,21 @@ def test_no_cache_runs_everything_and_leaves_the_cache_alone(tmp_path: Path) -> 
     done = runner.invoke(app, [*args, "--no-cache", "--json"])
     assert done.exit_code == 0 and json.loads(done.stdout)["cache"] is None
     assert {p.name: p.read_bytes() for p in cache.iterdir()} == kept
+
+
+def test_the_progress_bar_draws_on_a_terminal(monkeypatch: pytest.MonkeyPatch,
+                                              capsys: pytest.CaptureFixture[str]) -> None:
+    """On a terminal the bar shows each finished run and the leaders so far (its description
+    column once named a field rich's tasks do not have: every interactive compare failed)."""
+    import sys
+
+    from rlcli.render.compare import ProgressBar
+
+    plan = study.from_arguments([Q_SPEC], ["q_learning", "sarsa"], [], FAST, 2)
+    monkeypatch.setattr(sys.stderr, "isatty", lambda: True)
+    bar = ProgressBar(plan, None)
+    assert bar.bar is not None
+    for trial in plan.trials:
+        bar(execute(trial))
+    bar.stop()
+    assert bar.bar.tasks[0].completed == len(plan.trials)

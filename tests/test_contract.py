@@ -31,7 +31,8 @@ def tag(model: type, field: str) -> str:
 @pytest.mark.parametrize("entry", entries(), ids=lambda e: f"{e.name}-{e.learner}")
 def test_every_solver_is_whole(entry: SolverEntry) -> None:
     name = entry.name
-    assert tag(entry.config, "algorithm") == name
+    assert tag(entry.config, "algorithm") == name and name in SOLVERS
+    assert all(SOLVERS[key].name == key for key in SOLVERS)
     # the families the kinds build (the gymnasium kind's simulators among them)
     families = {k.family for k in PROBLEMS.values()} | {"simulator"}
     assert entry.families and entry.families <= families
@@ -49,7 +50,7 @@ def test_every_kind_is_whole(name: str) -> None:
     assert any(spec.problem.kind == name for spec in EXAMPLES), f"no example spec of {name}"
     assert f'"{name}"' in SCHEMA
     assert re.search(rf"^\| `{name}` \|", README, re.M), f"no README kind row for {name}"
-    solvers = [e for e in SOLVERS.values() if kind.family in e.families]
+    solvers = [e for e in entries() if kind.family in e.families]
     assert solvers, f"no solver solves the {kind.family} models of {name}"
 
 

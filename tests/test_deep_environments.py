@@ -37,6 +37,28 @@ def dense(model: Any) -> np.ndarray:
     return P
 
 
+def test_the_padded_table_is_the_samplers_own_rows() -> None:
+    """Sampler.padded on ragged rows (3, 1 and 0 outcomes, the first not summing to 1): each
+    row's outcomes in order, padded with its last one, cumulative probabilities normalized and
+    ending at exactly 1, so a draw just below 1 lands on the row's last outcome."""
+    from types import SimpleNamespace
+
+    from rlcli.models import CSR
+    from rlcli.sampler import Sampler
+
+    P = CSR((3, 3), np.array([0, 3, 4, 4]), np.array([0, 1, 2, 2], np.int32),
+            np.array([0.2, 0.3, 0.4999, 1.0]))
+    model = SimpleNamespace(n_states=3, outcomes=None, P=P, R=np.zeros((1, 3)),
+                            terminal=np.array([False, False, True]))
+    successors, cdf = Sampler(model).padded()  # type: ignore[arg-type]
+    np.testing.assert_array_equal(successors, [[0, 1, 2], [2, 2, 2], [0, 0, 0]])
+    np.testing.assert_allclose(cdf[0], np.array([0.2, 0.5, 1.0]) / np.array([0.9999, 0.9999,
+                                                                              1.0]), rtol=1e-6)
+    assert cdf[0, -1] == 1.0 and (cdf[1] == 1.0).all() and (cdf[2] == 1.0).all()
+    edge = np.nextafter(np.float32(1), np.float32(0))
+    assert (cdf[0] <= edge).sum() == 2  # the third outcome
+
+
 def test_the_finite_sampler_draws_the_rows_of_p(tmp_path: Path) -> None:
     """Next states sampled by the compiled inverse CDF, 10^5 draws from each (state, input)
     of a random MDP with 4 successors a row: every empirical frequency within 5 standard
@@ -64,8 +86,8 @@ def test_the_finite_sampler_draws_the_rows_of_p(tmp_path: Path) -> None:
 
 def test_the_finite_sampler_on_frozen_lake_pads_rows_and_ends_at_terminals(
         tmp_path: Path) -> None:
-    """Frozen Lake's rows have 1 to 3 successors (padded to 3) and terminal states: from each
-    live (state, input), 2·10^5 draws — including the largest float32 uniform below 1 — land
+    """Frozen Lake's live rows have 3 outcomes each, its terminal states none (padded): from
+    each live (state, input), 2·10^5 draws — including the largest float32 uniform below 1 — land
     on P's successors with its frequencies (5 standard errors), a transition into a hole or
     the goal terminates, and a start in a terminal state ends at once with reward 0."""
     model = model_of(tmp_path, {"kind": "gridworld", "preset": "frozen_lake_4x4"},

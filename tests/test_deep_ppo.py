@@ -456,3 +456,12 @@ def test_the_path_from_the_dispatcher_to_the_loss_is_three_files(monkeypatch: An
                            "solver.evaluation_episodes=1"])
     assert stacks and stacks[0] == {"solvers/deep/driver.py", "solvers/deep/compiled.py",
                                     "solvers/deep/ppo.py"}
+
+
+def test_a_network_ppo_is_not_refused_a_negative_model() -> None:
+    """γ = 1 on Cliff Walking: some policies never reach the goal (a negative model). ppo
+    learns from truncated episodes and is scored exactly, with a network as with a softmax
+    policy, so neither is refused (as only value_iteration certifies an exact solver's)."""
+    for solver in ({"algorithm": "ppo"}, {"algorithm": "ppo", "network": {"hidden": [8]}}):
+        api.prepare(api.load({"problem": {"kind": "gridworld", "preset": "cliff_walking",
+                                          "discount": 1.0}, "solver": solver}))

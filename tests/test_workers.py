@@ -51,3 +51,18 @@ def test_a_worker_that_dies_fails_its_job_only_and_is_replaced() -> None:
     workers.run(list(range(5)), 2, dies_at_one, got.__setitem__)
     assert sorted(got) == [0, 1, 2, 3, 4]
     assert got[1] == workers.Died(9) and all(got[i] == i for i in (0, 2, 3, 4))
+
+
+def test_a_hold_inside_a_hold_leaves_the_signals_held() -> None:
+    """signals_held restores the mask it found: an inner hold's end does not end the outer."""
+    import signal
+
+    from rlcli.workers import signals_held
+
+    if not hasattr(signal, "pthread_sigmask"):
+        pytest.skip("the system cannot hold signals")
+    with signals_held():
+        with signals_held():
+            pass
+        assert signal.SIGTERM in signal.pthread_sigmask(signal.SIG_BLOCK, [])
+    assert signal.SIGTERM not in signal.pthread_sigmask(signal.SIG_BLOCK, [])

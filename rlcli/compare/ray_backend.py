@@ -111,9 +111,15 @@ def _start(ray: ModuleType, jobs: int, address: str | None) -> bool:
         # job cancelled, `timeout`) reaches the command only, which stops the runs and shuts
         # Ray down. Had it reached the raylet too, the command died with the object store
         # (exit 1, the output lost: 2 runs of 10, measured). The price: ray.shutdown waits ~3 s
-        # longer, for processes that no longer take SIGTERM, before it kills them.
-        with signals_held(), _keeping_signal_handlers():
+        # longer, for processes that no longer take SIGTERM, before it kills them. Joining a
+        # cluster starts nothing here, and may wait on it: a signal then stops the command.
+        held = signals_held() if address is None else contextlib.nullcontext()
+        with held, _keeping_signal_handlers():
             ray.init(**options)
+    except KeyboardInterrupt:  # held while Ray started, delivered once it had
+        if ray.is_initialized():
+            ray.shutdown()
+        raise
     except Exception as exc:
         if address is None:  # the machine's trouble (no room in /tmp, ...), not the input's
             raise RlcliError(f"--backend ray: cannot start a local Ray instance "

@@ -199,9 +199,9 @@ class ProgressBar:
             )
 
             self.bar = Progress(TextColumn("runs"), BarColumn(), MofNCompleteColumn(),
-                                TimeElapsedColumn(), TextColumn("{trial.description}"),
+                                TimeElapsedColumn(), TextColumn("{task.description}"),
                                 console=Console(stderr=True), transient=True)
-            self.trial = self.bar.add_task("", total=len(plan.trials))
+            self.task = self.bar.add_task("", total=len(plan.trials))
             self.bar.start()
 
     def __call__(self, outcome: Outcome) -> None:
@@ -217,7 +217,7 @@ class ProgressBar:
                 self.measure = next((m for m in PRIMARY if m in found), None)
             if self.measure in found:
                 self.sums.setdefault(outcome.trial.run, []).append(found[self.measure])
-        self.bar.update(self.trial, advance=1, description=self._leaders())
+        self.bar.update(self.task, advance=1, description=self._leaders())
 
     def _leaders(self) -> str:
         if not self.sums or self.measure not in MEASURES:

@@ -148,7 +148,7 @@ class SolverEntry:
     needs_policy: bool = False
     negative_models: bool = False  # certifies γ = 1 problems where some policy never terminates
     episodic: bool = False  # learns from episodes sampled from p(x0)
-    learner: str | None = None  # the learner family, "tabular" or "gradient" (None: exact)
+    learner: str | None = None  # the learner family, "tabular", "gradient" or "deep" (None: exact)
     # check(model, config, spec_directory): what the settings need of the model, raised as a
     # SpecError with paths into the spec; ``rlcli.api.prepare`` calls it, so validate finds it.
     check: Callable[[Any, Any, Any], None] | None = None

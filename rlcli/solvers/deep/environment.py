@@ -272,7 +272,7 @@ class SimulatorEnvironment:
     The environments are made with Gymnasium's ``TimeLimit`` at the problem's ``max_steps``
     and ``SAME_STEP`` autoreset, so the step that ends an episode returns the next episode's
     first observation and the ended one's last (``final_obs``, what a truncation bootstraps
-    from). Their seeds are drawn from the run's generator when they start (``starts``); they
+    from). Their seeds are drawn from the run's generator when they start (``reset``); they
     draw their own randomness from there, so nothing is drawn beforehand."""
 
     def __init__(self, model: Any, jax: Any):

@@ -269,7 +269,7 @@ def train(env: AnyEnvironment, config: Any, rng: np.random.Generator,
 
         k, sub = jax.random.split(k)
         (p, opt, _), stats = lax.scan(epoch, (p, opt, clip),
-                                         jax.random.split(sub, config.epochs))
+                                      jax.random.split(sub, config.epochs))
         log = {**compiled.episode_log(t),
                **{name: v[-1].mean() for name, v in stats.items()}}  # the last epoch's
         return (state, p, opt, k), log
@@ -299,7 +299,9 @@ def check(model: Any, config: Any, directory: Any = None) -> None:
             "discrete (a categorical policy)"), key=True))
 
 
+# On a γ = 1 finite MDP where some policy never terminates, ppo learns from truncated episodes
+# with either policy, and is scored exactly: such a model is not refused (negative_models).
 ENTRY = replace(deep_learner(
     "ppo", Config, ALGORITHM,
     "PPO-clip, Algorithm 5: clipped surrogate (3.173) with GAE(λ) (3.169), minibatch epochs; "
-    "network policies, JAX, compiled end to end"), check=check)
+    "network policies, JAX, compiled end to end"), check=check, negative_models=True)
