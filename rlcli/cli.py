@@ -704,6 +704,42 @@ def _write_comparison(comparison: Any, data: dict[str, Any], text: str, output: 
 
 
 @app.command()
+def export(
+    result: Annotated[Path, typer.Argument(help="A result JSON written by `rlcli solve`.",
+                                           show_default=False)],
+    fmt: Annotated[str, typer.Option(
+        "--format", "-f", metavar="python|c",
+        help="python: a module that needs numpy only; c: a self-contained C99 header.")],
+    output: Annotated[Path | None, typer.Option(
+        "--output", "-o", help="Write the code to FILE, atomically; else print it.")] = None,
+    name: Annotated[str, typer.Option(
+        help="The exported function's name (a C identifier).")] = "policy",
+) -> None:
+    """Export a result's policy as code that runs without rlcli: the same function `rlcli
+    simulate` runs for the result (state -> input, or -> action index), as a numpy module or
+    a C header."""
+    with _guard():
+        from .errors import Issue, SpecError
+        from .export import export as export_code
+        from .result import atomic_write
+
+        if output is not None and not output.absolute().parent.is_dir():
+            raise SpecError([Issue(("--output",), "its folder does not exist")],
+                            lines=[f"error: --output {output}: its folder does not exist"])
+        try:
+            text = export_code(result, fmt, name)
+        except SpecError as exc:  # about the command line and the result file, not a spec
+            raise SpecError(exc.issues, lines=[
+                f"error: {i.path[0]}: {i.message}" if i.path else f"error: {i.message}"
+                for i in exc.issues]) from None
+        if output is None:
+            sys.stdout.write(text)
+        else:
+            atomic_write(output, text.encode("utf-8"))
+            _stderr(f"wrote {output} ({len(text.encode('utf-8')):,} bytes)")
+
+
+@app.command()
 def schema(
     output: Annotated[Path | None, typer.Option("--output", "-o", help="Write to FILE.")] = None,
 ) -> None:

@@ -116,15 +116,16 @@ def test_version(runner: CliRunner) -> None:
 @pytest.mark.parametrize(
     ("command", "words"),
     [
-        ([], ["solve", "validate", "schema", "examples", "linearize", "--version"]),
+        ([], ["solve", "validate", "schema", "examples", "linearize", "export", "--version"]),
         (["solve"], ["SPEC", "--solver", "--set", "--seed", "--json", "--output", "--quiet"]),
         (["validate"], ["SPEC"]),
         (["schema"], ["--output"]),
         (["examples"], ["NAME"]),
         (["linearize"], ["SPEC", "--at", "--q", "--r", "--output", "--set"]),
         (["simulate"], ["SPEC", "--policy", "--episodes", "--max-steps", "--render"]),
+        (["export"], ["RESULT", "--format", "--output", "--name"]),
     ],
-    ids=["main", "solve", "validate", "schema", "examples", "linearize", "simulate"],
+    ids=["main", "solve", "validate", "schema", "examples", "linearize", "simulate", "export"],
 )
 def test_help(runner: CliRunner, command: list[str], words: list[str]) -> None:
     result = run(runner, *command, "--help")

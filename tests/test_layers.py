@@ -21,7 +21,7 @@ LAYERS = [
     ["solvers"],
     ["result", "scores"],
     ["simulate", "api"],
-    ["compare"],
+    ["compare", "export"],
     ["render", "examples"],
     ["cli", "__init__", "__main__"],
 ]

@@ -15,8 +15,9 @@ discrete actions.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -25,6 +26,9 @@ from ..errors import Issue, IssueList, SpecError
 from ..spec import BangBangPolicy, LinearPolicy, ResultPolicy, ZeroPolicy
 from .policy import read_result
 from .systems import numbers
+
+if TYPE_CHECKING:
+    from ..discretize import GridController
 
 
 def controller(policy: Any, system: System, spec_dir: Path | None) -> Controller:
@@ -82,10 +86,24 @@ def _reference(value: list[Any] | None, system: System, key: str) -> np.ndarray:
     return vector
 
 
+@dataclass(frozen=True, eq=False)
+class LinearController:
+    """u = u_ref − K·(x − x_ref), the angles of x − x_ref wrapped (``wrapped_difference``);
+    its parts are kept for ``rlcli export``."""
+
+    system: System
+    K: np.ndarray  # (m, n)
+    x_ref: np.ndarray
+    u_ref: np.ndarray
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        return self.u_ref - self.system.wrapped_difference(x, self.x_ref) @ self.K.T
+
+
 def linear_controller(system: System, K: np.ndarray, x_ref: np.ndarray,
                       u_ref: np.ndarray) -> Controller:
     """u = u_ref − K·(x − x_ref), the angles of x − x_ref wrapped."""
-    return lambda x: u_ref - system.wrapped_difference(x, x_ref) @ K.T
+    return LinearController(system, K, x_ref, u_ref)
 
 
 def _bang_bang(system: System, K: np.ndarray, x_ref: np.ndarray) -> Controller:
@@ -102,7 +120,7 @@ def _from_result(data: dict[str, Any], system: System) -> Controller:
     a deep learner's trained network (run in numpy); refused, naming what does not fit, when
     the result is of another system."""
     if "discretization" in data and "q_values" in data:
-        return _grid_policy(data, system)
+        return grid_policy(data, system)
     for key, names in (("states", system.states), ("inputs", system.inputs)):
         if key in data and data[key] != list(names):  # the file's own names are not echoed
             raise _refuse(f"its {key} are not this system's ({', '.join(names)})")
@@ -130,7 +148,9 @@ def _from_result(data: dict[str, Any], system: System) -> Controller:
     return linear_controller(system, K, x_star, u_star)
 
 
-def _grid_policy(data: dict[str, Any], system: System) -> Controller:
+def grid_policy(data: dict[str, Any], system: System | None) -> GridController:
+    """A discretized result's greedy interpolated policy, checked against ``system`` where one
+    is given (``rlcli export`` reads it without)."""
     from ..continuous import ContinuousModel
     from ..discretize import GridController, grid_from_json
 

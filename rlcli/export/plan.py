@@ -1,0 +1,253 @@
+"""What an exported policy computes, read from a result the way ``rlcli simulate`` reads it.
+
+The result's own problem (its ``problem`` kind and ``parameters``) is rebuilt and prepared for
+simulation with the result as its policy (``api.prepare(..., simulating=True)``), so the
+export starts from the very controller ``rlcli simulate`` runs and the same checks refuse
+what does not fit. A ``Plan`` then holds that controller as plain arrays, for a writer
+(``python.py``, ``c.py``) to turn into code:
+
+- ``Table``: a finite MDP's stationary policy, state index -> action index (the greedy one of
+  a stochastic policy, its probabilities kept as data);
+- ``Linear``: u = u_ref − K·(x − x_ref), each periodic component of x − x_ref wrapped into
+  [−p/2, p/2) as d − p·⌊d/p + ½⌋ (an lqr gain has x_ref = 0, u_ref = 0);
+- ``Grid``: a discretized DP policy: Q(x, ·) interpolated multilinearly from the grid's 2^n
+  corners of x's cell (periodic axes wrap, the others are clamped into the grid), the first
+  argmax, its input vector;
+- ``Network``: the trained network on the features of x ((cos θ, sin θ) for an angle), then
+  the argmax's action (``logits``, ``q``), the mean clipped into the box (``mean``) or
+  centre + half-width·tanh (``tanh``).
+
+The system then applies the input as ``System.input_of`` does: clipped into the input box,
+or, for discrete actions, the nearest action (the exported function returns its index).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..errors import Issue, SpecError
+from ..files import Unreadable, read_json
+from ..networks import NetworkPolicy
+
+# A result written by rlcli solve: its largest are discretized Q tables (a 101×101 grid with
+# 5 inputs is ~1 MB of JSON); result policies are read up to the same bound elsewhere.
+RESULT_BYTES = 1 << 30
+
+
+@dataclass(frozen=True)
+class Table:
+    """state index -> action index; -1 where the result has no action (a terminal state)."""
+
+    choice: np.ndarray  # (|X|,) int
+    probabilities: np.ndarray | None  # (|X|, |U|) of a stochastic policy, else None
+
+
+@dataclass(frozen=True)
+class Linear:
+    K: np.ndarray  # (m, n)
+    x_ref: np.ndarray  # (n,)
+    u_ref: np.ndarray  # (m,)
+    period: np.ndarray  # (n,): the period of a periodic component, 0 for the others
+
+
+@dataclass(frozen=True)
+class Grid:
+    low: np.ndarray  # (n,)
+    high: np.ndarray  # (n,)
+    points: tuple[int, ...]
+    periodic: tuple[bool, ...]
+    spacing: np.ndarray  # (n,) between neighbouring points
+    q: np.ndarray  # (size, k): Q at each grid point (the last axis fastest), per action
+    values: np.ndarray  # (k, m): each action's input vector
+
+
+@dataclass(frozen=True)
+class Plan:
+    """An exported policy: its function, what it maps (``states`` -> ``inputs`` or an
+    action index) and where it came from."""
+
+    source: str  # the result file's name
+    problem: str  # the result's problem kind
+    algorithm: str
+    states: tuple[str, ...]
+    inputs: tuple[str, ...]  # a finite MDP's: () — it returns an action index
+    policy: Table | Linear | Grid | NetworkPolicy
+    low: np.ndarray | None = None  # (m,) the input box the output is clipped into
+    high: np.ndarray | None = None
+    actions: np.ndarray | None = None  # (k, m) discrete actions: the nearest one is chosen
+    action_names: tuple[str, ...] = ()
+    state_low: np.ndarray | None = None  # (n,) the system's state box, for the header
+    state_high: np.ndarray | None = None
+
+    @property
+    def discrete(self) -> bool:
+        """The function returns an action index (a finite MDP's, or a system's actions)."""
+        return isinstance(self.policy, Table) or self.actions is not None
+
+
+def _refuse(message: str) -> SpecError:
+    return SpecError([Issue((), message)])
+
+
+def read_plan(path: Path) -> Plan:
+    """The ``Plan`` of the result JSON at ``path``; a SpecError (exit 2) says why not."""
+    try:
+        data = read_json(path, RESULT_BYTES)
+    except Unreadable as why:
+        raise _refuse(f"no such result file {str(path)!r}" if why.missing else
+                      f"{str(path)!r} is not a result JSON written by rlcli solve: it "
+                      f"{why.reason}") from None
+    if not isinstance(data, dict) or not isinstance(data.get("problem"), str) \
+            or not isinstance(data.get("parameters", {}), dict):
+        raise _refuse(f"{str(path)!r} is not a result JSON written by rlcli solve")
+    common = {"source": path.name, "problem": data["problem"],
+              "algorithm": str(data.get("solver"))}
+    if "parameters" in data:  # a system's: rebuilt, and its policy read as simulate reads it
+        return _system(_prepared(data, path), common)
+    if "state_dimension" in data:
+        return _lq(data, common)
+    if "discretization" in data and "q_values" in data:
+        return _grid(data, common)
+    return _finite(data, common)
+
+
+def _prepared(data: dict[str, Any], path: Path) -> Any:
+    """The result's problem, prepared for ``rlcli simulate --policy path``."""
+    from .. import api
+
+    problem = {"kind": data["problem"], **data.get("parameters", {})}
+    try:
+        return api.prepare(api.load({"problem": problem}), simulating=True, policy_file=path)
+    except SpecError as exc:
+        messages = list(dict.fromkeys(i.message for i in exc.issues))
+        raise _refuse(f"cannot export {path.name}: " + "; ".join(messages)) from None
+
+
+def _finite(data: dict[str, Any], common: dict[str, Any]) -> Plan:
+    """A finite MDP's policy, from the result's own ``states``, ``actions`` and ``policy``
+    (and ``policy_probabilities``), each checked; no file value is echoed."""
+    states, actions, names = data.get("states"), data.get("actions"), data.get("policy")
+    if not (isinstance(states, list) and isinstance(actions, list) and isinstance(names, list)):
+        raise _refuse(f"{common['source']} holds no policy rlcli can export (a finite MDP's "
+                      "'states', 'actions' and 'policy', a system's gain, grid or network)")
+    if names and isinstance(names[0], list):
+        raise _refuse("a finite-horizon result's policy changes with the stage; rlcli exports "
+                      "stationary policies")
+    index = {str(a): i for i, a in enumerate(actions)}
+    if len(names) != len(states) or len(index) != len(actions) \
+            or any(a is not None and str(a) not in index for a in names):
+        raise _refuse(f"{common['source']}: its 'policy' is not one action of 'actions' per "
+                      "state")
+    choice = np.array([-1 if a is None else index[str(a)] for a in names], np.int64)
+    probabilities = None
+    if data.get("policy_probabilities") is not None:
+        rows = data["policy_probabilities"]
+        try:
+            probabilities = np.array([[np.nan] * len(actions) if row is None else row
+                                      for row in rows], float)
+        except (TypeError, ValueError):
+            probabilities = np.zeros(0)
+        if probabilities.shape != (len(states), len(actions)) or not (
+                (probabilities >= 0) & (probabilities <= 1) | np.isnan(probabilities)).all():
+            raise _refuse(f"{common['source']}: its 'policy_probabilities' are not one "
+                          "probability per state and action")
+    return Plan(states=tuple(str(s) for s in states), inputs=(),
+                policy=Table(choice, probabilities),
+                action_names=tuple(str(a) for a in actions), **common)
+
+
+def _lq(data: dict[str, Any], common: dict[str, Any]) -> Plan:
+    """An lqr result's gain: u = −Kx."""
+    n, m = data.get("state_dimension"), data.get("input_dimension")
+    try:
+        K = np.asarray(data.get("gain"), float)
+    except (TypeError, ValueError):
+        K = np.zeros(0)
+    if not (isinstance(n, int) and isinstance(m, int)) or K.shape != (m, n) \
+            or not np.isfinite(K).all():
+        raise _refuse(f"{common['source']}: its 'gain' is not an input_dimension × "
+                      "state_dimension matrix of finite numbers")
+    return Plan(states=tuple(f"x{i + 1}" for i in range(n)),
+                inputs=tuple(f"u{i + 1}" for i in range(m)),
+                policy=Linear(K, np.zeros(n), np.zeros(m), np.zeros(n)), **common)
+
+
+def _grid(data: dict[str, Any], common: dict[str, Any]) -> Plan:
+    """A discretized result's policy, from its own grid: its inputs are the grid's input
+    vectors, which lie in the system's input box (or are its actions) already."""
+    from ..problems.control import grid_policy
+
+    try:
+        controller = grid_policy(data, None)
+    except SpecError as exc:
+        raise _refuse(f"cannot export {common['source']}: {exc.issues[0].message}") from None
+    g = controller.grid
+    policy = Grid(np.asarray(g.low, float), np.asarray(g.high, float), tuple(g.points),
+                  tuple(g.periodic), np.asarray(g.spacing, float),
+                  np.asarray(controller.q_by_state, float), np.asarray(g.values, float))
+    return Plan(states=tuple(g.states), inputs=tuple(g.inputs), policy=policy,
+                state_low=policy.low, state_high=policy.high, **common)
+
+
+def _system(prepared: Any, common: dict[str, Any]) -> Plan:
+    from ..problems.control import LinearController
+
+    system, controller = prepared.model, prepared.controller
+    n = len(system.states)
+    periodic = tuple(getattr(system, "periodic", (False,) * n))
+    state_low = np.asarray(getattr(system, "state_low", np.full(n, -np.inf)), float)
+    state_high = np.asarray(getattr(system, "state_high", np.full(n, np.inf)), float)
+    policy: Linear | NetworkPolicy
+    if isinstance(controller, LinearController):
+        period = np.where(periodic, state_high - state_low, 0.0)
+        policy = Linear(np.asarray(controller.K, float), np.asarray(controller.x_ref, float),
+                        np.asarray(controller.u_ref, float), period)
+    elif isinstance(controller, NetworkPolicy):
+        policy = controller
+    else:  # pragma: no cover - a system's result holds a gain or a network
+        raise _refuse("this result's policy has no exported form")
+    actions = None if system.actions is None else np.asarray(system.actions, float)
+    names = (tuple(str(a) for a in getattr(system, "action_names", None) or ())
+             or tuple(str(i) for i in range(0 if actions is None else len(actions))))
+    return Plan(states=tuple(system.states), inputs=tuple(system.inputs), policy=policy,
+                low=np.asarray(system.input_low, float), high=np.asarray(system.input_high, float),
+                actions=actions, action_names=names if actions is not None else (),
+                state_low=state_low, state_high=state_high, **common)
+
+
+def header_lines(plan: Plan, name: str, version: str, language: str) -> list[str]:
+    """What the exported code says of itself: the result, the mapping, units and bounds."""
+    p = plan.policy
+    kind = {Table: "a finite MDP's stationary policy", Linear: "a linear state feedback",
+            Grid: "a discretized DP policy (Q interpolated on the grid, its argmax)"}.get(
+        type(p), f"a trained network ({getattr(p, 'head', '')} head)")
+    lines = [f"{name}: {kind}, exported by rlcli {version} ({language}) from {plan.source}",
+             f"(problem '{plan.problem}', solver {plan.algorithm}); rlcli simulate runs the "
+             "same policy.", ""]
+    if isinstance(p, Table):
+        lines += [f"state: the index of one of the {len(plan.states)} states, in the "
+                  "result's order; returns the index of the action, -1 in a terminal state.",
+                  "actions: " + ", ".join(plan.action_names)]
+        return lines
+    lines.append("state, in the result's order and units:")
+    for i, s in enumerate(plan.states):
+        box = ""
+        if plan.state_low is not None and plan.state_high is not None:
+            box = f" in [{plan.state_low[i]:.6g}, {plan.state_high[i]:.6g}]"
+        lines.append(f"  [{i}] {s}{box}")
+    if plan.actions is not None:
+        lines.append("returns the index of the action (the nearest to the policy's input):")
+        lines += [f"  [{i}] {a_name} = {list(map(float, plan.actions[i]))}"
+                  for i, a_name in enumerate(plan.action_names)]
+    else:
+        lines.append("input, in the result's order:")
+        for i, u in enumerate(plan.inputs):
+            box = ""
+            if plan.low is not None and plan.high is not None:
+                box = f", clipped into [{plan.low[i]:.6g}, {plan.high[i]:.6g}]"
+            lines.append(f"  [{i}] {u}{box}")
+    return lines
