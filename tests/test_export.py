@@ -245,3 +245,48 @@ def test_the_exported_gain_balances_gymnasiums_pendulum(fmt: str, results: dict[
     ours = returns.std(ddof=1) / np.sqrt(len(returns))
     gap = abs(returns.mean() - evaluation["mean_return"])
     assert gap <= 1.96 * np.hypot(theirs, ours), (returns.mean(), evaluation)
+
+
+SECRET = "GITHUB_TOKEN=ghp_secret"
+
+
+@pytest.mark.parametrize("change", [
+    {"parameters": 5}, {"problem": SECRET}, {"parameters": {SECRET: 1}},
+    {"gain": SECRET}, {"gain": [[1, 2, 3]]}, {"gain": None},
+    {"linearization": {"at": SECRET}}, {"problem": ["pendulum"]},
+])
+def test_a_broken_system_result_is_refused_at_exit_2(change: dict[str, Any],
+                                                     results: dict[str, Path],
+                                                     tmp_path: Path) -> None:
+    """A result that is not rlcli's (tampered, from a pull request): a located exit 2, none
+    of its values echoed, no traceback, and no output file left behind."""
+    from typer.testing import CliRunner
+
+    from rlcli.cli import app
+
+    data = {**json.loads(results["pendulum"].read_text(encoding="utf-8")), **change}
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(data), encoding="utf-8")
+    out = tmp_path / "policy.h"
+    done = CliRunner().invoke(app, ["export", str(bad), "--format", "c", "-o", str(out)])
+    assert done.exit_code == 2, done.output
+    assert SECRET not in done.output and "RLCLI_DEBUG" not in done.output
+    assert not out.exists() and list(tmp_path.iterdir()) == [bad]
+
+
+@pytest.mark.parametrize("change", [
+    {"policy": 5}, {"policy": [SECRET] * 16}, {"states": ["0"]}, {"policy": [["left"]] * 16},
+    {"policy_probabilities": [[2, 0, 0, 0]] * 16}, {"policy_probabilities": SECRET},
+])
+def test_a_broken_table_is_refused_at_exit_2(change: dict[str, Any], results: dict[str, Path],
+                                             tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from rlcli.cli import app
+
+    data = {**json.loads(results["frozen_lake_4x4"].read_text(encoding="utf-8")), **change}
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(data), encoding="utf-8")
+    done = CliRunner().invoke(app, ["export", str(bad), "--format", "python"])
+    assert done.exit_code == 2, done.output
+    assert SECRET not in done.output and "RLCLI_DEBUG" not in done.output

@@ -123,7 +123,10 @@ def _prepared(data: dict[str, Any], path: Path) -> Any:
     try:
         return api.prepare(api.load({"problem": problem}), simulating=True, policy_file=path)
     except SpecError as exc:
-        messages = list(dict.fromkeys(i.message for i in exc.issues))
+        # The problem's own messages would quote the file's values: only say whose they are.
+        messages = list(dict.fromkeys(
+            "its 'problem' and 'parameters' are not a problem this rlcli builds"
+            if i.path[:1] == ("problem",) or not i.path else i.message for i in exc.issues))
         raise _refuse(f"cannot export {path.name}: " + "; ".join(messages)) from None
 
 
@@ -167,7 +170,8 @@ def _lq(data: dict[str, Any], common: dict[str, Any]) -> Plan:
         K = np.asarray(data.get("gain"), float)
     except (TypeError, ValueError):
         K = np.zeros(0)
-    if not (isinstance(n, int) and isinstance(m, int)) or K.shape != (m, n) \
+    if not all(isinstance(d, int) and not isinstance(d, bool) for d in (n, m)) \
+            or K.shape != (m, n) \
             or not np.isfinite(K).all():
         raise _refuse(f"{common['source']}: its 'gain' is not an input_dimension × "
                       "state_dimension matrix of finite numbers")
