@@ -165,16 +165,16 @@ def _finite(data: dict[str, Any], common: dict[str, Any]) -> Plan:
 
 def _lq(data: dict[str, Any], common: dict[str, Any]) -> Plan:
     """An lqr result's gain: u = −Kx."""
-    n, m = data.get("state_dimension"), data.get("input_dimension")
     try:
         K = np.asarray(data.get("gain"), float)
     except (TypeError, ValueError):
         K = np.zeros(0)
-    if not all(isinstance(d, int) and not isinstance(d, bool) for d in (n, m)) \
-            or K.shape != (m, n) \
-            or not np.isfinite(K).all():
+    dimensions = (data.get("input_dimension"), data.get("state_dimension"))
+    if K.shape != dimensions or not np.isfinite(K).all() \
+            or any(isinstance(d, bool) for d in dimensions):
         raise _refuse(f"{common['source']}: its 'gain' is not an input_dimension × "
                       "state_dimension matrix of finite numbers")
+    m, n = np.shape(K)
     return Plan(states=tuple(f"x{i + 1}" for i in range(n)),
                 inputs=tuple(f"u{i + 1}" for i in range(m)),
                 policy=Linear(K, np.zeros(n), np.zeros(m), np.zeros(n)), **common)
