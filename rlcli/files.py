@@ -57,6 +57,21 @@ def read_json(path: Path, limit: int) -> Any:
     if raw is None:
         raise Unreadable(f"is larger than {limit:,} bytes")
     try:
-        return json.loads(raw.decode("utf-8"))
+        return json.loads(raw.decode("utf-8"), parse_constant=_not_json, parse_int=_bounded_int)
     except (ValueError, RecursionError):  # also UnicodeDecodeError; RecursionError: too deep
         raise Unreadable("is not JSON, or is nested too deeply") from None
+
+
+# rlcli writes strict JSON: no NaN or Infinity (Python's parser takes them), and no integer a
+# float cannot hold (one of 400 digits overflows where it is read as a float).
+MAX_INT_DIGITS = 30
+
+
+def _not_json(constant: str) -> Any:
+    raise ValueError("NaN and Infinity are not JSON")
+
+
+def _bounded_int(text: str) -> int:
+    if len(text) > MAX_INT_DIGITS:
+        raise ValueError("an integer too long")
+    return int(text)

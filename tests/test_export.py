@@ -21,6 +21,7 @@ import pytest
 import yaml
 
 import rlcli
+import rlcli.errors
 from rlcli import api
 from rlcli.export import export, read_plan
 from rlcli.export.plan import Table
@@ -149,10 +150,7 @@ def _check(name: str, result: Path, folder: Path) -> None:
     index = isinstance(read_plan(result).policy, Table)
     kind = "table" if index else ("actions" if discrete else "box")
     got = run_python(export(result, "python"), x, folder, index)
-    if discrete:
-        np.testing.assert_array_equal(got, expected)
-    else:
-        np.testing.assert_array_equal(got, expected)  # float64, the same operations
+    np.testing.assert_array_equal(got, expected)  # float64, the same operations
     got_c = run_c(export(result, "c"), x, folder, kind, 0 if discrete else expected.shape[1])
     if discrete:
         np.testing.assert_array_equal(got_c, expected)
@@ -290,3 +288,84 @@ def test_a_broken_table_is_refused_at_exit_2(change: dict[str, Any], results: di
     done = CliRunner().invoke(app, ["export", str(bad), "--format", "python"])
     assert done.exit_code == 2, done.output
     assert SECRET not in done.output and "RLCLI_DEBUG" not in done.output
+
+
+@pytest.mark.parametrize("name", ["K", "np", "main", "int", "def", "range", "_x", "a__b",
+                                  "INFINITY", "x" * 41, "1st"])
+def test_a_name_the_code_could_not_define_is_refused(name: str, results: dict[str, Path]) -> None:
+    with pytest.raises(rlcli.errors.SpecError, match="--name"):
+        export(results["pendulum"], "c", name)
+
+
+def test_names_from_the_result_cannot_leave_the_comments(results: dict[str, Path],
+                                                         tmp_path: Path) -> None:
+    """A tampered result's names (a solver, actions) holding a docstring's end and code, or
+    a C comment's end: the exported code holds them as '?', and still runs as rlcli's."""
+    data = json.loads(results["frozen_lake_4x4"].read_text(encoding="utf-8"))
+    evil = '"""\nimport os; os.system("echo owned")\n"""*/ #include <x>\\N'
+    data["solver"] = evil
+    data["actions"] = [evil + a for a in data["actions"]]
+    data["policy"] = [None if a is None else evil + a for a in data["policy"]]
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(data), encoding="utf-8")
+    code = export(bad, "python")
+    assert 'os.system("echo' not in code.split("ACTION_NAMES")[0]
+    got = run_python(code, np.arange(16)[:, None], tmp_path, index=True)
+    policy, x = _reference("frozen_lake_4x4", results["frozen_lake_4x4"])
+    np.testing.assert_array_equal(got, policy(x))
+    header = export(bad, "c")
+    assert header.count("*/") == header.count("/*")  # the comment ends where rlcli ends it
+    assert not any(line.startswith("#include <x>") for line in header.splitlines())
+    assert (run_c(header, np.arange(16, dtype=float)[:, None], tmp_path, "table", 0)
+            == policy(x)).all()
+
+
+def test_an_evaluated_stochastic_policy_exports_its_most_probable_actions(
+        tmp_path: Path) -> None:
+    """policy_evaluation of a stochastic policy names no action where π randomizes: the
+    export takes the most probable one there (the first of equals), never −1 in a live state,
+    and keeps the probabilities."""
+    result = _solved("policy_evaluation", (), tmp_path)
+    saved = json.loads(result.read_text(encoding="utf-8"))
+    p = np.array(saved["policy_probabilities"], float)
+    got = run_python(export(result, "python"), np.arange(len(p))[:, None], tmp_path, True)
+    np.testing.assert_array_equal(got, np.where(p.sum(axis=1) > 0, p.argmax(axis=1), -1))
+    assert "PROBABILITIES" in export(result, "python")
+
+
+def test_a_table_index_that_is_no_state_gives_minus_one_in_both_formats(
+        results: dict[str, Path], tmp_path: Path) -> None:
+    x = np.array([[-1], [16], [3]])
+    result = results["frozen_lake_4x4"]
+    python = run_python(export(result, "python"), x, tmp_path, index=True)
+    c = run_c(export(result, "c"), x.astype(float), tmp_path, "table", 0)
+    np.testing.assert_array_equal(python, c)
+    assert list(python[:2]) == [-1, -1]
+
+
+def test_a_grid_with_a_non_finite_number_is_refused(results: dict[str, Path],
+                                                    tmp_path: Path) -> None:
+    data = json.loads(results["pendulum_discretized"].read_text(encoding="utf-8"))
+    values = data["discretization"]["inputs"]["values"]
+    values[0] = [1e400] * len(values[0]) if isinstance(values[0], list) else 1e400  # inf
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(data).replace("Infinity", "1e400"), encoding="utf-8")
+    with pytest.raises(rlcli.errors.SpecError, match="not finite"):
+        export(bad, "c")
+
+
+def test_the_command_line_refuses_a_missing_folder_and_an_unknown_format(
+        results: dict[str, Path], tmp_path: Path) -> None:
+    from typer.testing import CliRunner
+
+    from rlcli.cli import app
+
+    runner = CliRunner()
+    done = runner.invoke(app, ["export", str(results["pendulum"]), "--format", "onnx"])
+    assert done.exit_code == 2 and "--format" in done.output
+    done = runner.invoke(app, ["export", str(results["pendulum"]), "--format", "c", "-o",
+                               str(tmp_path / "no" / "policy.h")])
+    assert done.exit_code == 2 and "folder does not exist" in done.output
+    done = runner.invoke(app, ["export", str(results["pendulum"]), "--format", "c", "-o",
+                               str(tmp_path / "policy.h")])
+    assert done.exit_code == 0 and (tmp_path / "policy.h").read_text().startswith("/*")

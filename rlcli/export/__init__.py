@@ -5,6 +5,8 @@ of truth: ``simulate`` reads results, never exports."""
 
 from __future__ import annotations
 
+import builtins
+import keyword
 import re
 from pathlib import Path
 
@@ -12,8 +14,22 @@ from ..errors import Issue, SpecError
 from .plan import Plan, read_plan
 
 FORMATS = ("python", "c")
-SUFFIXES = {"python": ".py", "c": ".h"}
-NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,62}")
+NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,39}")
+# A name the code could not define: C's keywords (C23's too), what <math.h> and the program
+# itself declare, Python's keywords and builtins, and the module's own globals.
+RESERVED = frozenset({
+    "auto", "break", "case", "char", "const", "continue", "default", "do", "double", "else",
+    "enum", "extern", "float", "for", "goto", "if", "inline", "int", "long", "register",
+    "restrict", "return", "short", "signed", "sizeof", "static", "struct", "switch",
+    "typedef", "union", "unsigned", "void", "volatile", "while", "bool", "true", "false",
+    "nullptr", "alignas", "alignof", "constexpr", "static_assert", "thread_local", "typeof",
+    "main", "cosf", "sinf", "tanhf", "fmodf", "isfinite", "isnan", "isinf", "floor",
+    "INFINITY", "NAN", "HUGE_VAL", "errno", "np", "numpy",
+    *keyword.kwlist, *keyword.softkwlist, *dir(builtins),
+    "STATES", "INPUTS", "ACTION_NAMES", "CHOICE", "PROBABILITIES", "K", "X_REF", "U_REF",
+    "PERIOD", "LOW", "HIGH", "POINTS", "PERIODIC", "SPACING", "Q", "VALUES", "LAYERS",
+    "NET_LOW", "NET_HIGH", "NET_ACTIONS", "ACTIONS", "INPUT_LOW", "INPUT_HIGH",
+})
 
 
 def export(result: Path, fmt: str, name: str = "policy") -> str:
@@ -24,8 +40,11 @@ def export(result: Path, fmt: str, name: str = "policy") -> str:
     if fmt not in FORMATS:
         raise SpecError([Issue(("--format",), f"must be one of {', '.join(FORMATS)}")])
     if not NAME.fullmatch(name):
-        raise SpecError([Issue(("--name",), "must be an identifier: a letter or _, then "
-                                            "letters, digits or _ (at most 63)")])
+        raise SpecError([Issue(("--name",), "must be an identifier: a letter, then letters, "
+                                            "digits or _ (at most 40)")])
+    if name in RESERVED or "__" in name:
+        raise SpecError([Issue(("--name",), "is a name C, <math.h>, Python or the exported "
+                                            "code itself uses: choose another")])
     plan = read_plan(result)
     if fmt == "python":
         from . import python
@@ -36,4 +55,4 @@ def export(result: Path, fmt: str, name: str = "policy") -> str:
     return c.render(plan, name, __version__)
 
 
-__all__ = ["FORMATS", "SUFFIXES", "Plan", "export", "read_plan"]
+__all__ = ["FORMATS", "Plan", "export", "read_plan"]

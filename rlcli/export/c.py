@@ -11,14 +11,20 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..errors import Issue, SpecError
 from ..networks import NetworkPolicy
 from .plan import Grid, Linear, Plan, Table, header_lines
+
+FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
 def _f(v: float) -> str:
     """A float32 literal that reads back as the same float32 (±INFINITY: math.h's)."""
     if np.isinf(v):
         return "INFINITY" if v > 0 else "-INFINITY"
+    if not abs(v) <= FLOAT32_MAX:  # NaN is refused before (plan._check_numbers)
+        raise SpecError([Issue((), f"a number of the policy ({v:.3g}) is beyond float32's "
+                                   "range: the C header cannot hold it")])
     text = f"{np.float32(v).item():.9g}"
     return f"{text}{'' if any(c in text for c in '.e') else '.0'}f"
 
@@ -40,10 +46,13 @@ def _ints(name: str, a: np.ndarray) -> str:
     return f"static const int {name}[{len(a)}] = {{{', '.join(str(int(v)) for v in a)}}};"
 
 
-# floor without libm (|v| < 2^31): the gain's angle wrapping and the grid's cells need it.
+# floor without libm, for the gain's angle wrapping and the grid's cells: a float of 2^23 or
+# more is an integer already (and NaN stays NaN), the rest fit an int.
 _HELPERS = """
 static inline float {p}floor(float v) {{
-    float t = (float)(long)v;
+    float t;
+    if (!(v > -8388608.0f && v < 8388608.0f)) return v;
+    t = (float)(int)v;
     return t > v ? t - 1.0f : t;
 }}
 """
@@ -51,7 +60,7 @@ static inline float {p}floor(float v) {{
 
 def render(plan: Plan, name: str, version: str) -> str:
     """The header's text."""
-    guard = f"{name.upper()}_H"
+    guard = f"RLCLI_EXPORT_{name.upper()}_H"
     p = plan.policy
     out = ["/*", *(f" * {line}".rstrip() for line in header_lines(plan, name, version, "C99")),
            " */", f"#ifndef {guard}", f"#define {guard}", ""]
@@ -111,11 +120,12 @@ def _grid(p: Grid, name: str) -> list[str]:
              f"    int lower[{n}], upper[{n}], i, corner, a, best = 0;",
              f"    float frac[{n}], q[{k}] = {{0}};",
              f"    for (i = 0; i < {n}; i++) {{",
-             "        float x = state[i] - state[i] != 0.0f ? 0.0f : state[i];  /* NaN, inf */",
+             "        float x = isfinite(state[i]) ? state[i] : 0.0f;  /* as rlcli reads them */",
              f"        float N = (float){name}_points[i], s, fl;",
              f"        if ({name}_periodic[i]) {{",
              f"            s = fmodf((x - {name}_low[i]) / {name}_spacing[i], N);",
              "            if (s < 0.0f) s += N;",
+             "            if (!(s >= 0.0f && s <= N)) s = 0.0f;  /* (x − low)/h overflowed */",
              f"            fl = {name}_floor(s);",
              f"            lower[i] = (int)fl % {name}_points[i];",
              f"            upper[i] = (lower[i] + 1) % {name}_points[i];",
@@ -143,7 +153,7 @@ def _grid(p: Grid, name: str) -> list[str]:
 
 def _network(p: NetworkPolicy, name: str, n: int) -> list[str]:
     widths = [w.shape[0] for w, _ in p.layers] + [p.layers[-1][0].shape[1]]
-    lines = []
+    lines: list[str] = []
     for i, (w, b) in enumerate(p.layers):
         lines += [_floats(f"{name}_w{i}", np.asarray(w).T), _floats(f"{name}_b{i}", b)]
     m_out = widths[-1]
@@ -197,11 +207,12 @@ def _output(plan: Plan, name: str, m: int) -> list[str]:
         k = len(plan.actions)
         return [_floats(f"{name}_actions", plan.actions), "",
                 f"static inline int {name}(const float state[{n}]) {{",
-                f"    float u[{m}];", "    int a, i, best = 0;", "    float best_gap = 0.0f;",
+                f"    float u[{m}];", "    int a, i, best = 0;", "    double best_gap = 0.0;",
                 f"    {name}_raw(state, u);",
-                f"    for (a = 0; a < {k}; a++) {{", "        float gap = 0.0f;",
+                f"    for (a = 0; a < {k}; a++) {{", "        double gap = 0.0;",
                 f"        for (i = 0; i < {m}; i++) {{",
-                f"            float e = u[i] - {name}_actions[a][i];", "            gap += e * e;",
+                f"            double e = (double)u[i] - {name}_actions[a][i];",
+                "            gap += e * e;",
                 "        }", "        if (a == 0 || gap < best_gap) { best = a; best_gap = gap; }",
                 "    }", "    return best;", "}"]
     lines = ["", f"static inline void {name}(const float state[{n}], float input[{m}]) {{",

@@ -23,13 +23,14 @@ or, for discrete actions, the nearest action (the exported function returns its 
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ..errors import Issue, SpecError
+from ..errors import Issue, RlcliError, SpecError
 from ..files import Unreadable, read_json
 from ..networks import NetworkPolicy
 
@@ -48,6 +49,8 @@ class Table:
 
 @dataclass(frozen=True)
 class Linear:
+    """u = u_ref − K·(x − x_ref), the components with a period wrapped (module docstring)."""
+
     K: np.ndarray  # (m, n)
     x_ref: np.ndarray  # (n,)
     u_ref: np.ndarray  # (m,)
@@ -56,6 +59,8 @@ class Linear:
 
 @dataclass(frozen=True)
 class Grid:
+    """A discretized DP policy: the grid's axes, Q at its points, each action's input."""
+
     low: np.ndarray  # (n,)
     high: np.ndarray  # (n,)
     points: tuple[int, ...]
@@ -83,11 +88,6 @@ class Plan:
     state_low: np.ndarray | None = None  # (n,) the system's state box, for the header
     state_high: np.ndarray | None = None
 
-    @property
-    def discrete(self) -> bool:
-        """The function returns an action index (a finite MDP's, or a system's actions)."""
-        return isinstance(self.policy, Table) or self.actions is not None
-
 
 def _refuse(message: str) -> SpecError:
     return SpecError([Issue((), message)])
@@ -105,29 +105,69 @@ def read_plan(path: Path) -> Plan:
             or not isinstance(data.get("parameters", {}), dict):
         raise _refuse(f"{str(path)!r} is not a result JSON written by rlcli solve")
     common = {"source": path.name, "problem": data["problem"],
-              "algorithm": str(data.get("solver"))}
-    if "parameters" in data:  # a system's: rebuilt, and its policy read as simulate reads it
-        return _system(_prepared(data, path), common)
-    if "state_dimension" in data:
-        return _lq(data, common)
+              "algorithm": data.get("solver") if isinstance(data.get("solver"), str) else "?"}
     if "discretization" in data and "q_values" in data:
-        return _grid(data, common)
-    return _finite(data, common)
+        plan = _grid(data, common)
+    elif "parameters" in data and _family(data["problem"]) == "continuous":
+        plan = _system(_prepared(data, path), common)  # rebuilt, read as simulate reads it
+    elif "state_dimension" in data:
+        plan = _lq(data, common)
+    else:
+        plan = _finite(data, common)
+    _check_numbers(plan)
+    return plan
+
+
+def _family(kind: str) -> str | None:
+    from ..problems import PROBLEMS
+
+    return PROBLEMS[kind].family if kind in PROBLEMS else None
+
+
+def _check_numbers(plan: Plan) -> None:
+    """Every number of the policy finite (input bounds may be open: ±inf), so the code
+    written from them is what rlcli runs (a tampered grid's NaN input would be a NaN here)."""
+    p = plan.policy
+    arrays = _numbers_of(p)
+    if plan.actions is not None:
+        arrays.append(plan.actions)
+    if not all(np.isfinite(np.asarray(a, float)).all() for a in arrays):
+        raise _refuse(f"{plan.source}: its policy holds numbers that are not finite")
+
+
+def _numbers_of(p: Table | Linear | Grid | NetworkPolicy) -> list[np.ndarray]:
+    if isinstance(p, Table):
+        return []
+    if isinstance(p, Linear):
+        return [p.K, p.x_ref, p.u_ref, p.period]
+    if isinstance(p, Grid):
+        return [p.low, p.high, p.spacing, p.q, p.values]
+    return [a for layer in p.layers for a in layer]
+
+
+UNBUILT = "its 'problem' and 'parameters' are not a problem this rlcli builds"
 
 
 def _prepared(data: dict[str, Any], path: Path) -> Any:
-    """The result's problem, prepared for ``rlcli simulate --policy path``."""
+    """The result's problem (with the solver that wrote it), prepared for ``rlcli simulate
+    --policy path``."""
     from .. import api
+    from ..solvers.registry import SOLVERS
 
-    problem = {"kind": data["problem"], **data.get("parameters", {})}
+    problem = {**data["parameters"], "kind": data["problem"]}
+    spec: dict[str, Any] = {"problem": problem}
+    if data.get("solver") in SOLVERS:
+        spec["solver"] = {"algorithm": data["solver"]}
     try:
-        return api.prepare(api.load({"problem": problem}), simulating=True, policy_file=path)
+        return api.prepare(api.load(spec), simulating=True, policy_file=path)
     except SpecError as exc:
         # The problem's own messages would quote the file's values: only say whose they are.
         messages = list(dict.fromkeys(
-            "its 'problem' and 'parameters' are not a problem this rlcli builds"
-            if i.path[:1] == ("problem",) or not i.path else i.message for i in exc.issues))
+            UNBUILT if i.path[:1] in (("problem",), ("solver",)) or not i.path else i.message
+            for i in exc.issues))
         raise _refuse(f"cannot export {path.name}: " + "; ".join(messages)) from None
+    except RlcliError:  # the model cannot be built (too large, ...): the file's, not rlcli's
+        raise _refuse(f"cannot export {path.name}: {UNBUILT}") from None
 
 
 def _finite(data: dict[str, Any], common: dict[str, Any]) -> Plan:
@@ -146,38 +186,63 @@ def _finite(data: dict[str, Any], common: dict[str, Any]) -> Plan:
         raise _refuse(f"{common['source']}: its 'policy' is not one action of 'actions' per "
                       "state")
     choice = np.array([-1 if a is None else index[str(a)] for a in names], np.int64)
+    if not len(choice) or not index:
+        raise _refuse(f"{common['source']}: its policy has no states or no actions")
     probabilities = None
     if data.get("policy_probabilities") is not None:
         rows = data["policy_probabilities"]
         try:
             probabilities = np.array([[np.nan] * len(actions) if row is None else row
                                       for row in rows], float)
-        except (TypeError, ValueError):
+        except (TypeError, ValueError, OverflowError):
             probabilities = np.zeros(0)
         if probabilities.shape != (len(states), len(actions)) or not (
                 (probabilities >= 0) & (probabilities <= 1) | np.isnan(probabilities)).all():
             raise _refuse(f"{common['source']}: its 'policy_probabilities' are not one "
                           "probability per state and action")
+        # A state where π randomizes has no `policy` name (an evaluated policy's): its most
+        # probable action (the first of equals), as a softmax learner's greedy one.
+        weights = np.nan_to_num(probabilities, nan=0.0)
+        choice = np.where(weights.sum(axis=1) > 0, np.argmax(weights, axis=1), -1)
     return Plan(states=tuple(str(s) for s in states), inputs=(),
                 policy=Table(choice, probabilities),
                 action_names=tuple(str(a) for a in actions), **common)
 
 
 def _lq(data: dict[str, Any], common: dict[str, Any]) -> Plan:
-    """An lqr result's gain: u = −Kx."""
-    try:
-        K = np.asarray(data.get("gain"), float)
-    except (TypeError, ValueError):
-        K = np.zeros(0)
+    """An lqr result's gain: u = −Kx, or u = u* − K(x − x*) about the operating point of an
+    lqr spec ``rlcli linearize`` wrote (no angle wrapped, no input clipped: an lqr result
+    knows no system; export the system's own result for that)."""
+    if "gain" not in data and "gains" in data:
+        raise _refuse("a finite-horizon result's gains change with the stage; rlcli exports "
+                      "stationary policies")
+    K = _matrix(data.get("gain"))
     dimensions = (data.get("input_dimension"), data.get("state_dimension"))
-    if K.shape != dimensions or not np.isfinite(K).all() \
-            or any(isinstance(d, bool) for d in dimensions):
+    if K.shape != dimensions or 0 in K.shape or any(isinstance(d, bool) for d in dimensions):
         raise _refuse(f"{common['source']}: its 'gain' is not an input_dimension × "
                       "state_dimension matrix of finite numbers")
     m, n = np.shape(K)
+    x_ref, u_ref = np.zeros(n), np.zeros(m)
+    point = data.get("operating_point")
+    if point is not None:
+        try:
+            x_ref, u_ref = (_matrix(point[key]) for key in ("x", "u"))
+        except (KeyError, TypeError):
+            x_ref = np.zeros(0)
+        if x_ref.shape != (n,) or u_ref.shape != (m,):
+            raise _refuse(f"{common['source']}: its operating point is not {n} states and "
+                          f"{m} inputs")
     return Plan(states=tuple(f"x{i + 1}" for i in range(n)),
                 inputs=tuple(f"u{i + 1}" for i in range(m)),
-                policy=Linear(K, np.zeros(n), np.zeros(m), np.zeros(n)), **common)
+                policy=Linear(K, x_ref, u_ref, np.zeros(n)), **common)
+
+
+def _matrix(value: Any) -> np.ndarray:
+    """A file's array as floats, or an empty array (which fits no shape asked for)."""
+    try:
+        return np.asarray(value, float)
+    except (TypeError, ValueError, OverflowError):
+        return np.zeros(0)
 
 
 def _grid(data: dict[str, Any], common: dict[str, Any]) -> Plan:
@@ -188,7 +253,9 @@ def _grid(data: dict[str, Any], common: dict[str, Any]) -> Plan:
     try:
         controller = grid_policy(data, None)
     except SpecError as exc:
-        raise _refuse(f"cannot export {common['source']}: {exc.issues[0].message}") from None
+        raise _refuse(f"cannot export {common['source']}: "
+                      + exc.issues[0].message.replace(" does not fit this system", " is not valid"))\
+            from None
     g = controller.grid
     policy = Grid(np.asarray(g.low, float), np.asarray(g.high, float), tuple(g.points),
                   tuple(g.periodic), np.asarray(g.spacing, float),
@@ -212,8 +279,8 @@ def _system(prepared: Any, common: dict[str, Any]) -> Plan:
                         np.asarray(controller.u_ref, float), period)
     elif isinstance(controller, NetworkPolicy):
         policy = controller
-    else:  # pragma: no cover - a system's result holds a gain or a network
-        raise _refuse("this result's policy has no exported form")
+    else:  # a system's result holds a gain or a network (a grid is read without the system)
+        raise _refuse(f"{common['source']}: its policy has no exported form")
     actions = None if system.actions is None else np.asarray(system.actions, float)
     names = (tuple(str(a) for a in getattr(system, "action_names", None) or ())
              or tuple(str(i) for i in range(0 if actions is None else len(actions))))
@@ -223,29 +290,42 @@ def _system(prepared: Any, common: dict[str, Any]) -> Plan:
                 state_low=state_low, state_high=state_high, **common)
 
 
+_SAFE = re.compile(r"[^A-Za-z0-9 _.,:;=+\-()\[\]<>#%&!?]")
+
+
+def safe(text: object, limit: int = 60) -> str:
+    """A name from the result file as the comments and docstrings of the code may hold it:
+    its characters outside a plain set as ``?`` (no quote, backslash, ``*/`` or control
+    character could end a comment or a string there), at most ``limit`` of them."""
+    out = _SAFE.sub("?", str(text))
+    return out if len(out) <= limit else out[:limit - 1] + "…"
+
+
 def header_lines(plan: Plan, name: str, version: str, language: str) -> list[str]:
-    """What the exported code says of itself: the result, the mapping, units and bounds."""
+    """What the exported code says of itself: the result, the mapping, units and bounds;
+    every name from the file through ``safe``."""
     p = plan.policy
     kind = {Table: "a finite MDP's stationary policy", Linear: "a linear state feedback",
             Grid: "a discretized DP policy (Q interpolated on the grid, its argmax)"}.get(
         type(p), f"a trained network ({getattr(p, 'head', '')} head)")
-    lines = [f"{name}: {kind}, exported by rlcli {version} ({language}) from {plan.source}",
-             f"(problem '{plan.problem}', solver {plan.algorithm}); rlcli simulate runs the "
-             "same policy.", ""]
+    lines = [f"{name}: {kind}, exported by rlcli {version} ({language}) from "
+             f"{safe(plan.source)}",
+             f"(problem '{safe(plan.problem)}', solver {safe(plan.algorithm)}); rlcli simulate "
+             "runs the same policy.", ""]
     if isinstance(p, Table):
         lines += [f"state: the index of one of the {len(plan.states)} states, in the "
                   "result's order; returns the index of the action, -1 in a terminal state.",
-                  "actions: " + ", ".join(plan.action_names)]
+                  "actions: " + ", ".join(safe(a) for a in plan.action_names)]
         return lines
     lines.append("state, in the result's order and units:")
     for i, s in enumerate(plan.states):
         box = ""
         if plan.state_low is not None and plan.state_high is not None:
             box = f" in [{plan.state_low[i]:.6g}, {plan.state_high[i]:.6g}]"
-        lines.append(f"  [{i}] {s}{box}")
+        lines.append(f"  [{i}] {safe(s)}{box}")
     if plan.actions is not None:
         lines.append("returns the index of the action (the nearest to the policy's input):")
-        lines += [f"  [{i}] {a_name} = {list(map(float, plan.actions[i]))}"
+        lines += [f"  [{i}] {safe(a_name)} = {list(map(float, plan.actions[i]))}"
                   for i, a_name in enumerate(plan.action_names)]
     else:
         lines.append("input, in the result's order:")
@@ -253,5 +333,5 @@ def header_lines(plan: Plan, name: str, version: str, language: str) -> list[str
             box = ""
             if plan.low is not None and plan.high is not None:
                 box = f", clipped into [{plan.low[i]:.6g}, {plan.high[i]:.6g}]"
-            lines.append(f"  [{i}] {u}{box}")
+            lines.append(f"  [{i}] {safe(u)}{box}")
     return lines

@@ -7,21 +7,24 @@ from __future__ import annotations
 import numpy as np
 
 from ..networks import NetworkPolicy
-from .plan import Grid, Linear, Plan, Table, header_lines
+from .plan import Grid, Linear, Plan, Table, header_lines, safe
 
 
 def _array(a: np.ndarray, dtype: str = "float") -> str:
     """An array literal: floats as Python writes them (round-trip exact), ±inf as such."""
     values = np.asarray(a).tolist()
-    text = repr(values).replace("inf", "np.inf")
+    text = repr(values).replace("inf", "np.inf").replace("nan", "np.nan")
     return f"np.array({text}, {dtype})"
 
 
 _BODY = {
     "table": '''
 def {name}(state):
-    """The action index for a state index (or an array of them); -1 in a terminal state."""
-    return CHOICE[np.asarray(state, np.int64)]
+    """The action index for a state index (or an array of them); -1 in a terminal state and
+    for an index that is not a state's."""
+    i = np.asarray(state, np.int64)
+    inside = (i >= 0) & (i < len(CHOICE))
+    return np.where(inside, CHOICE[np.where(inside, i, 0)], -1)
 ''',
     "linear": '''
 def _raw(x):
@@ -146,8 +149,8 @@ def render(plan: Plan, name: str, version: str) -> str:
     else:
         output = "free"
     return "\n".join(lines) + "\n" + body + _OUTPUT[output].format(
-        name=name, states=", ".join(plan.states), inputs=", ".join(plan.inputs),
-        actions=", ".join(plan.action_names))
+        name=name, states=", ".join(map(safe, plan.states)),
+        inputs=", ".join(map(safe, plan.inputs)), actions=", ".join(map(safe, plan.action_names)))
 
 
 def _network(p: NetworkPolicy) -> list[str]:
