@@ -194,8 +194,8 @@ def _last_layer(data: dict[str, Any], outputs: int) -> None:
 
 
 @pytest.mark.parametrize("system, damage, message", [
-    (PENDULUM, lambda d: d["network"]["layers"][0]["weight"][0].__setitem__(0, float("nan")),
-     "a weight is not an array of finite numbers"),
+    (PENDULUM, lambda d: d["network"]["layers"][0]["weight"][0].__setitem__(0, float("inf")),
+     "a weight is not an array of finite numbers"),  # 1e400 in the file: JSON has no NaN
     (PENDULUM, lambda d: _last_layer(d, 3), "one output per input"),
     (PENDULUM, lambda d: _last_layer(d, 0), "with at least one output"),
     (PENDULUM, lambda d: d["network"].update(input_low=[1, 2, 3]), "bounds of one input box"),
@@ -209,7 +209,7 @@ def _last_layer(data: dict[str, Any], outputs: int) -> None:
     (CARTPOLE, lambda d: d["network"].update(actions=[[-10.0, 1.0], [10.0, 1.0]]),
      "each action is one value per input"),
     (CARTPOLE, lambda d: d["network"].update(input_low=[1, 2, 3]), "bounds of one input box"),
-], ids=["nan-weight", "3-outputs-on-1-input", "0-outputs", "3-entry-input_low", "states-5",
+], ids=["infinite-weight", "3-outputs-on-1-input", "0-outputs", "3-entry-input_low", "states-5",
         "escape-in-head", "escape-in-bound", "mean-on-discrete", "tanh-on-discrete",
         "2-value-actions-on-1-input", "cartpole-3-entry-input_low"])
 def test_a_broken_or_misfit_network_result_is_refused_without_echoing_it(
@@ -220,7 +220,7 @@ def test_a_broken_or_misfit_network_result_is_refused_without_echoing_it(
     data = make()
     damage(data)
     result = tmp_path / "result.json"
-    result.write_text(json.dumps(data))
+    result.write_text(json.dumps(data).replace("Infinity", "1e400"))  # a float that overflows
     done = runner.invoke(app, ["simulate", str(write(tmp_path, {"problem": {"kind": kind}})),
                                "--policy", str(result), "--episodes", "2"])
     assert done.exit_code == 2, done.output
@@ -263,3 +263,17 @@ def test_a_linearization_that_is_not_a_mapping_is_refused_or_ignored(tmp_path: P
                                    str(result), "--episodes", "2", "--json"])
         assert done.exit_code == code, done.output
         assert "error:" not in done.stderr
+
+
+def test_a_result_with_nan_infinity_or_a_400_digit_number_is_not_json(tmp_path: Path) -> None:
+    """rlcli writes strict JSON; Python's parser would take NaN and Infinity, and a 400-digit
+    integer that overflows where it is read as a float (an OverflowError on the last-resort
+    line): each is refused as not JSON, at exit 2."""
+    for text in ('{"gain": [[NaN, 1]]}', '{"gain": [[Infinity, 1]]}', '{"gain": [[' + "9" * 400
+                                                                          + ', 1]]}'):
+        result = tmp_path / "result.json"
+        result.write_text(text)
+        done = runner.invoke(app, ["simulate", str(write(tmp_path, {"problem": {"kind":
+                                                                                "pendulum"}})),
+                                   "--policy", str(result), "--episodes", "2"])
+        assert done.exit_code == 2 and "is not JSON" in done.stderr, done.output
