@@ -713,7 +713,7 @@ def export(
     output: Annotated[Path | None, typer.Option(
         "--output", "-o", help="Write the code to FILE, atomically; else print it.")] = None,
     name: Annotated[str, typer.Option(
-        help="The exported function's name (a C identifier).")] = "policy",
+        help="The exported function's name: a letter, then letters, digits or _.")] = "policy",
 ) -> None:
     """Export a result's policy as code that runs without rlcli: the same function `rlcli
     simulate` runs for the result (state -> input, or -> action index), as a numpy module or

@@ -318,20 +318,20 @@ def header_lines(plan: Plan, name: str, version: str, language: str) -> list[str
                   "actions: " + ", ".join(safe(a) for a in plan.action_names)]
         return lines
     lines.append("state, in the result's order and units:")
-    for i, s in enumerate(plan.states):
-        box = ""
-        if plan.state_low is not None and plan.state_high is not None:
-            box = f" in [{plan.state_low[i]:.6g}, {plan.state_high[i]:.6g}]"
-        lines.append(f"  [{i}] {safe(s)}{box}")
+    lines += _listed(plan.states, plan.state_low, plan.state_high, " in [{:.6g}, {:.6g}]")
     if plan.actions is not None:
         lines.append("returns the index of the action (the nearest to the policy's input):")
         lines += [f"  [{i}] {safe(a_name)} = {list(map(float, plan.actions[i]))}"
                   for i, a_name in enumerate(plan.action_names)]
     else:
         lines.append("input, in the result's order:")
-        for i, u in enumerate(plan.inputs):
-            box = ""
-            if plan.low is not None and plan.high is not None:
-                box = f", clipped into [{plan.low[i]:.6g}, {plan.high[i]:.6g}]"
-            lines.append(f"  [{i}] {safe(u)}{box}")
+        lines += _listed(plan.inputs, plan.low, plan.high, ", clipped into [{:.6g}, {:.6g}]")
     return lines
+
+
+def _listed(names: tuple[str, ...], low: np.ndarray | None, high: np.ndarray | None,
+            bounds: str) -> list[str]:
+    """One line per name, with its bounds where they are known."""
+    return [f"  [{i}] {safe(name)}"
+            + ("" if low is None or high is None else bounds.format(low[i], high[i]))
+            for i, name in enumerate(names)]
