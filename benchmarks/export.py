@@ -7,6 +7,7 @@ exports are timed on the same states:
 
   - rlcli: the controller and ``input_of`` on one state (a (1, n) batch) and on 1024;
   - python: the exported numpy module's function on one state and on 1024;
+  - onnx: the exported model in onnxruntime (its CPU provider) on one state and on 1024;
   - c: the exported header's function on one state at a time, timed in C (a loop of
     ``--calls`` calls over 1024 stored states, compiled with ``cc -O2``).
 
@@ -84,7 +85,17 @@ def _rates(policy: Any, x: np.ndarray, repeats: int) -> tuple[float, float]:
     return single, batch
 
 
-def _module(code: str, folder: Path) -> Any:
+def _onnx(model: Any) -> Any:
+    """The model in onnxruntime, one thread (as the other rows: one core's work)."""
+    import onnxruntime as ort
+
+    options = ort.SessionOptions()
+    options.intra_op_num_threads = 1
+    session = ort.InferenceSession(model, options, providers=["CPUExecutionProvider"])
+    return lambda s: session.run(None, {"state": s.astype(np.float32)})[0]
+
+
+def _module(code: Any, folder: Path) -> Any:
     import importlib.util
 
     (folder / "exported.py").write_text(code, encoding="utf-8")
@@ -95,7 +106,7 @@ def _module(code: str, folder: Path) -> Any:
     return module.policy
 
 
-def _c_rate(code: str, x: np.ndarray, m: int, folder: Path, calls: int, repeats: int) -> float:
+def _c_rate(code: Any, x: np.ndarray, m: int, folder: Path, calls: int, repeats: int) -> float:
     cc = shutil.which("cc")
     if cc is None:
         return float("nan")
@@ -118,9 +129,9 @@ def main() -> int:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--calls", type=int, default=200_000)
     args = parser.parse_args()
-    print("| result | rlcli, 1 state | rlcli, 1024 | python, 1 | python, 1024 | C, 1 state "
-          "| C header |")
-    print("|---|---:|---:|---:|---:|---:|---:|")
+    print("| result | rlcli, 1 state | rlcli, 1024 | python, 1 | python, 1024 | onnx, 1 "
+          "| onnx, 1024 | C, 1 state | C header | ONNX model |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     with tempfile.TemporaryDirectory(prefix="rlcli-export-") as tmp:
         folder = Path(tmp)
         for name, sets in CASES.items():
@@ -137,10 +148,14 @@ def main() -> int:
             x = rng.uniform(low, high, (1024, model.n_states))
             own, own_batch = _rates(_simulated(model, act), x, args.repeats)
             py, py_batch = _rates(_module(export(result, "python"), folder), x, args.repeats)
+            onnx_model = export(result, "onnx")
+            onnx_one, onnx_batch = _rates(_onnx(onnx_model), x, args.repeats)
             code = export(result, "c")
             c = _c_rate(code, x, len(model.inputs), folder, args.calls, args.repeats)
             print(f"| {name} | {own:,.0f} | {own_batch:,.0f} | {py:,.0f} | {py_batch:,.0f} | "
-                  f"{c:,.0f} | {len(code.encode('utf-8')) / 1024:,.0f} kB |", flush=True)
+                  f"{onnx_one:,.0f} | {onnx_batch:,.0f} | {c:,.0f} | "
+                  f"{len(code.encode('utf-8')) / 1024:,.0f} kB | {len(onnx_model) / 1024:,.0f} kB |",
+                  flush=True)
     return 0
 
 

@@ -708,16 +708,18 @@ def export(
     result: Annotated[Path, typer.Argument(help="A result JSON written by `rlcli solve`.",
                                            show_default=False)],
     fmt: Annotated[str, typer.Option(
-        "--format", "-f", metavar="python|c",
-        help="python: a module that needs numpy only; c: a self-contained C99 header.")],
+        "--format", "-f", metavar="python|c|onnx",
+        help="python: a module that needs numpy only; c: a self-contained C99 header; onnx: "
+             "an ONNX model (the export extra).")],
     output: Annotated[Path | None, typer.Option(
-        "--output", "-o", help="Write the code to FILE, atomically; else print it.")] = None,
+        "--output", "-o", help="Write the code to FILE, atomically; else print it (onnx: "
+                               "a binary, written to FILE only).")] = None,
     name: Annotated[str, typer.Option(
         help="The exported function's name: a letter, then letters, digits or _.")] = "policy",
 ) -> None:
     """Export a result's policy as code that runs without rlcli: the same function `rlcli
-    simulate` runs for the result (state -> input, or -> action index), as a numpy module or
-    a C header."""
+    simulate` runs for the result (state -> input, or -> action index), as a numpy module, a
+    C header or an ONNX model."""
     with _guard():
         from .errors import Issue, SpecError
         from .export import export as export_code
@@ -726,17 +728,22 @@ def export(
         if output is not None and not output.absolute().parent.is_dir():
             raise SpecError([Issue(("--output",), "its folder does not exist")],
                             lines=[f"error: --output {output}: its folder does not exist"])
+        if fmt == "onnx" and output is None:
+            raise SpecError([Issue(("--output",), "an ONNX model is binary")],
+                            lines=["error: --output: an ONNX model is binary: give --output "
+                                   "FILE.onnx"])
         try:
             text = export_code(result, fmt, name)
         except SpecError as exc:  # about the command line and the result file, not a spec
             raise SpecError(exc.issues, lines=[
                 f"error: {i.path[0]}: {i.message}" if i.path else f"error: {i.message}"
                 for i in exc.issues]) from None
+        data = text if isinstance(text, bytes) else text.encode("utf-8")
         if output is None:
-            sys.stdout.write(text)
+            sys.stdout.write(data.decode("utf-8"))
         else:
-            atomic_write(output, text.encode("utf-8"))
-            _stderr(f"wrote {output} ({len(text.encode('utf-8')):,} bytes)")
+            atomic_write(output, data)
+            _stderr(f"wrote {output} ({len(data):,} bytes)")
 
 
 @app.command()

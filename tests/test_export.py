@@ -1,11 +1,12 @@
 """`rlcli export` (issue 20): each shipped example that produces a policy, exported as a numpy
-module and as a C header, computes what rlcli's own policy computes for the result — the
-policy `rlcli simulate` runs — on 10^4 states drawn across the system's state box: discrete
-actions identical, continuous inputs within 1e-5 (the C header's float32; the Python module
-is float64 and equal to the last bit). The module is run in a process where rlcli cannot be
-imported, the header compiled with the machine's C compiler. A closed loop per format drives
-Gymnasium's Pendulum-v1 (not rlcli's simulator) with the exported LQR gain and reaches the
-result's own reported return within its 95 % interval."""
+module, a C header and an ONNX model, computes what rlcli's own policy computes for the result
+— the policy `rlcli simulate` runs — on 10^4 states drawn across the system's state box:
+discrete actions identical, continuous inputs within 1e-5 (the header's and the model's
+float32; the Python module is float64 and equal to the last bit). The module is run in a
+process where rlcli cannot be imported, the header compiled with the machine's C compiler, the
+model run by onnxruntime. A closed loop per format drives Gymnasium's Pendulum-v1 (not rlcli's
+simulator) with the exported LQR gain and reaches the result's own reported return within its
+95 % interval."""
 
 from __future__ import annotations
 
@@ -152,10 +153,21 @@ def _check(name: str, result: Path, folder: Path) -> None:
     got = run_python(export(result, "python"), x, folder, index)
     np.testing.assert_array_equal(got, expected)  # float64, the same operations
     got_c = run_c(export(result, "c"), x, folder, kind, 0 if discrete else expected.shape[1])
-    if discrete:
-        np.testing.assert_array_equal(got_c, expected)
-    else:
-        np.testing.assert_allclose(got_c, expected, rtol=0, atol=1e-5)
+    got_onnx = run_onnx(export(result, "onnx"), x, index)
+    for got in (got_c, got_onnx):  # float32
+        if discrete:
+            np.testing.assert_array_equal(got, expected)
+        else:
+            np.testing.assert_allclose(got, expected, rtol=0, atol=1e-5)
+
+
+def run_onnx(model: str | bytes, x: np.ndarray, index: bool) -> np.ndarray:
+    """The exported model run by onnxruntime (its CPU provider)."""
+    ort = pytest.importorskip("onnxruntime")
+    session = ort.InferenceSession(model, providers=["CPUExecutionProvider"])
+    feed = x.astype(np.int64) if index else x.astype(np.float32)
+    (out,) = session.run(None, {"state": feed})
+    return np.asarray(out).astype(int if out.dtype.kind == "i" else float)
 
 
 @pytest.mark.parametrize("name", list(EXAMPLES))
@@ -214,7 +226,7 @@ def _gymnasium_returns(act: Any, episodes: int, discount: float) -> np.ndarray:
     return returns
 
 
-@pytest.mark.parametrize("fmt", ["python", "c"])
+@pytest.mark.parametrize("fmt", ["python", "c", "onnx"])
 def test_the_exported_gain_balances_gymnasiums_pendulum(fmt: str, results: dict[str, Path],
                                                         tmp_path: Path) -> None:
     """The pendulum's local LQR gain, exported, drives Gymnasium's Pendulum-v1 (its dynamics,
@@ -234,8 +246,15 @@ def test_the_exported_gain_balances_gymnasiums_pendulum(fmt: str, results: dict[
         module = importlib.util.module_from_spec(spec)
         spec.loader.exec_module(module)
         act = module.policy
-    else:
+    elif fmt == "c":
+        assert isinstance(code, str)
         act = _c_library(code, tmp_path, 2, 1)
+    else:
+        ort = pytest.importorskip("onnxruntime")
+        session = ort.InferenceSession(code, providers=["CPUExecutionProvider"])
+
+        def act(state: np.ndarray) -> np.ndarray:
+            return np.asarray(session.run(None, {"state": state.astype(np.float32)})[0], float)
     returns = _gymnasium_returns(act, 500, saved["discount"])
     evaluation = saved["evaluation"]
     low, high = evaluation["return_ci95"]
@@ -354,6 +373,13 @@ def test_a_grid_with_a_non_finite_number_is_refused(results: dict[str, Path],
         export(bad, "c")
 
 
+def test_onnx_without_its_extra_is_an_exit_2_naming_the_install(
+        results: dict[str, Path], monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(sys.modules, "onnx", None)
+    with pytest.raises(rlcli.errors.SpecError, match=r'pip install "rlcli\[export\]"'):
+        export(results["pendulum"], "onnx")
+
+
 def test_the_command_line_refuses_a_missing_folder_and_an_unknown_format(
         results: dict[str, Path], tmp_path: Path) -> None:
     from typer.testing import CliRunner
@@ -361,8 +387,10 @@ def test_the_command_line_refuses_a_missing_folder_and_an_unknown_format(
     from rlcli.cli import app
 
     runner = CliRunner()
-    done = runner.invoke(app, ["export", str(results["pendulum"]), "--format", "onnx"])
+    done = runner.invoke(app, ["export", str(results["pendulum"]), "--format", "tflite"])
     assert done.exit_code == 2 and "--format" in done.output
+    done = runner.invoke(app, ["export", str(results["pendulum"]), "--format", "onnx"])
+    assert done.exit_code == 2 and "binary" in done.output  # not to the terminal
     done = runner.invoke(app, ["export", str(results["pendulum"]), "--format", "c", "-o",
                                str(tmp_path / "no" / "policy.h")])
     assert done.exit_code == 2 and "folder does not exist" in done.output

@@ -1,5 +1,5 @@
 """``rlcli export``: a result's policy as code that runs without rlcli — a numpy-only Python
-module or a self-contained C99 header — computing what ``rlcli simulate`` runs for that result
+module, a self-contained C99 header or an ONNX model — computing what ``rlcli simulate`` runs for that result
 (``plan.py`` says exactly what, for each kind of policy). The result JSON stays the one source
 of truth: ``simulate`` reads results, never exports."""
 
@@ -13,7 +13,7 @@ from pathlib import Path
 from ..errors import Issue, SpecError
 from .plan import Plan, read_plan
 
-FORMATS = ("python", "c")
+FORMATS = ("python", "c", "onnx")
 NAME = re.compile(r"[A-Za-z][A-Za-z0-9_]{0,39}")
 # A name the code could not define: C's keywords (C23's too), what <math.h> and the program
 # itself declare, Python's keywords and builtins, and the module's own globals.
@@ -32,9 +32,10 @@ RESERVED = frozenset({
 })
 
 
-def export(result: Path, fmt: str, name: str = "policy") -> str:
-    """The code of ``result``'s policy in ``fmt`` ("python" or "c"), its function ``name``;
-    a SpecError (exit 2) for a result without an exportable policy or a bad name."""
+def export(result: Path, fmt: str, name: str = "policy") -> str | bytes:
+    """The code of ``result``'s policy in ``fmt`` ("python", "c": text; "onnx": the model's
+    bytes), its function (or graph) ``name``; a SpecError (exit 2) for a result without an
+    exportable policy, a bad name, or onnx without the ``export`` extra."""
     from .. import __version__
 
     if fmt not in FORMATS:
@@ -50,6 +51,10 @@ def export(result: Path, fmt: str, name: str = "policy") -> str:
         from . import python
 
         return python.render(plan, name, __version__)
+    if fmt == "onnx":
+        from . import onnx
+
+        return onnx.render(plan, name, __version__)
     from . import c
 
     return c.render(plan, name, __version__)
