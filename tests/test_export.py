@@ -10,6 +10,7 @@ simulator) with the exported LQR gain and reaches the result's own reported retu
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import shutil
 import subprocess
@@ -66,7 +67,7 @@ def _solved(name: str, sets: tuple[str, ...], folder: Path) -> Path:
     return path
 
 
-def _reference(name: str, result: Path) -> tuple[Any, np.ndarray]:
+def _reference(name: str, result: Path, beyond: bool = False) -> tuple[Any, np.ndarray]:
     """rlcli's own policy for the result, as `rlcli simulate` builds it, and the states it
     is compared on: the policy maps states (b, n) to inputs (b, m), or to action indices."""
     data = yaml.safe_load((SPECS / f"{name}.yaml").read_text(encoding="utf-8"))
@@ -89,7 +90,10 @@ def _reference(name: str, result: Path) -> tuple[Any, np.ndarray]:
         return (lambda x: -x @ K.T), rng.uniform(-3, 3, (STATES, K.shape[1]))
     low = np.where(np.isfinite(model.state_low), model.state_low, -3.0)
     high = np.where(np.isfinite(model.state_high), model.state_high, 3.0)
-    x = rng.uniform(low, high, (STATES, model.n_states))
+    if beyond:  # as much again on either side: angles wrapped, a grid's other axes clamped
+        low, high = 2 * low - high, 2 * high - low
+    # float32 numbers, as the header and the model take them
+    x = rng.uniform(low, high, (STATES, model.n_states)).astype(np.float32).astype(float)
     act = prepared.controller
     if model.actions is not None:
         return (lambda s: model.nearest_action(np.asarray(act(s), float))), x
@@ -153,12 +157,17 @@ def _check(name: str, result: Path, folder: Path) -> None:
     got = run_python(export(result, "python"), x, folder, index)
     np.testing.assert_array_equal(got, expected)  # float64, the same operations
     got_c = run_c(export(result, "c"), x, folder, kind, 0 if discrete else expected.shape[1])
-    got_onnx = run_onnx(export(result, "onnx"), x, index)
-    for got in (got_c, got_onnx):  # float32
+    outputs = [got_c]
+    if HAS_ONNX:  # the export extra (in dev, so CI runs it)
+        outputs.append(run_onnx(export(result, "onnx"), x, index))
+    for got in outputs:  # float32
         if discrete:
             np.testing.assert_array_equal(got, expected)
         else:
             np.testing.assert_allclose(got, expected, rtol=0, atol=1e-5)
+
+
+HAS_ONNX = all(importlib.util.find_spec(m) is not None for m in ("onnx", "onnxruntime"))
 
 
 def run_onnx(model: str | bytes, x: np.ndarray, index: bool) -> np.ndarray:
@@ -229,6 +238,8 @@ def _gymnasium_returns(act: Any, episodes: int, discount: float) -> np.ndarray:
 @pytest.mark.parametrize("fmt", ["python", "c", "onnx"])
 def test_the_exported_gain_balances_gymnasiums_pendulum(fmt: str, results: dict[str, Path],
                                                         tmp_path: Path) -> None:
+    if fmt == "onnx" and not HAS_ONNX:
+        pytest.skip("the export extra (onnx, onnxruntime) is not installed")
     """The pendulum's local LQR gain, exported, drives Gymnasium's Pendulum-v1 (its dynamics,
     its starts, its reward) in a loop of this test's: 500 episodes' mean discounted return
     agrees with the one rlcli's evaluation reports — the difference within the 95 % interval
@@ -352,13 +363,15 @@ def test_an_evaluated_stochastic_policy_exports_its_most_probable_actions(
     assert "PROBABILITIES" in export(result, "python")
 
 
-def test_a_table_index_that_is_no_state_gives_minus_one_in_both_formats(
+def test_a_table_index_that_is_no_state_gives_minus_one_in_every_format(
         results: dict[str, Path], tmp_path: Path) -> None:
     x = np.array([[-1], [16], [3]])
     result = results["frozen_lake_4x4"]
     python = run_python(export(result, "python"), x, tmp_path, index=True)
     c = run_c(export(result, "c"), x.astype(float), tmp_path, "table", 0)
     np.testing.assert_array_equal(python, c)
+    if HAS_ONNX:
+        np.testing.assert_array_equal(python, run_onnx(export(result, "onnx"), x, True))
     assert list(python[:2]) == [-1, -1]
 
 
@@ -397,3 +410,30 @@ def test_the_command_line_refuses_a_missing_folder_and_an_unknown_format(
     done = runner.invoke(app, ["export", str(results["pendulum"]), "--format", "c", "-o",
                                str(tmp_path / "policy.h")])
     assert done.exit_code == 0 and (tmp_path / "policy.h").read_text().startswith("/*")
+
+
+@pytest.mark.parametrize("name", ["pendulum", "cartpole", "furuta", "pendulum_discretized"])
+def test_beyond_the_state_box_the_exports_wrap_and_clamp_as_rlcli(
+        name: str, results: dict[str, Path], tmp_path: Path) -> None:
+    """States drawn from the box and as much again on either side: angles past ±π, a grid's
+    other axes past its ends. The Python module (float64) agrees to the last bit. The float32
+    ones agree as far as float32 can: a gain's terms K·x reach ~300 there, whose rounding
+    (2^-24 each) leaves up to ~4·10⁻⁵ in u (measured 3.7·10⁻⁵), so 10⁻⁴; and a grid's argmax
+    may fall the other way at a near-tie of two actions' interpolated Q (measured: 2 states
+    of 10^4), so 99.9 % of the actions, where the box itself gives every one."""
+    policy, x = _reference(name, results[name], beyond=True)
+    expected = np.asarray(policy(x))
+    code = export(results[name], "python")
+    np.testing.assert_array_equal(run_python(code, x, tmp_path, False), expected)
+    discrete = expected.dtype.kind in "iu"
+    m = 0 if discrete else expected.shape[1]
+    outputs = [run_c(export(results[name], "c"), x, tmp_path, "actions" if discrete else "box",
+                     m)]
+    if HAS_ONNX:
+        outputs.append(run_onnx(export(results[name], "onnx"), x, False))
+    for got in outputs:
+        if discrete or name == "pendulum_discretized":
+            same = (np.asarray(got).reshape(len(x), -1) == expected.reshape(len(x), -1)).all(1)
+            assert same.mean() >= 0.999, np.flatnonzero(~same)
+        else:
+            np.testing.assert_allclose(got, expected, rtol=0, atol=1e-4)

@@ -4,8 +4,8 @@ version 8, checked by ``onnx.checker`` — what onnxruntime 1.16 and later run.
 
 One input ``state``: float32 [batch, n] (a finite MDP's: int64 [batch, 1], the state's index).
 One output: ``input``, float32 [batch, m], or ``action``, int64 [batch] — the action's index,
-where the system's actions are discrete or the result is a finite MDP's (−1 for a terminal
-state or an index that is no state's). The graph computes what ``plan.py`` describes, in the
+where a system's policy picks among its discrete actions or the result is a finite MDP's (−1
+for a terminal state or an index that is no state's); a discretized result's is its input. The graph computes what ``plan.py`` describes, in the
 order rlcli does; the ``onnx`` extra (``onnx``, ``onnxruntime``) provides the package.
 """
 
@@ -19,6 +19,7 @@ from ..errors import Issue, SpecError
 from ..networks import NetworkPolicy
 from .plan import Grid, Linear, Plan, Table, safe
 
+FLOAT32_MAX = float(np.finfo(np.float32).max)
 OPSET = 17
 IR_VERSION = 8
 INSTALL = 'python -m pip install "rlcli[export]"'
@@ -48,8 +49,12 @@ class _Graph:
         return f"{hint}_{self.count}"
 
     def const(self, value: Any, dtype: Any = np.float32, hint: str = "c") -> str:
+        array = np.asarray(value)
+        if dtype is np.float32 and np.any(np.isfinite(array) & (np.abs(array) > FLOAT32_MAX)):
+            raise SpecError([Issue((), "a number of the policy is beyond float32's range: the "
+                                       "ONNX model cannot hold it")])
         name = self._name(hint)
-        self.constants.append(self.onnx.numpy_helper.from_array(np.asarray(value, dtype), name))
+        self.constants.append(self.onnx.numpy_helper.from_array(array.astype(dtype), name))
         return name
 
     def op(self, kind: str, *inputs: str, **attributes: Any) -> str:
@@ -104,33 +109,39 @@ def _table(g: _Graph, p: Table) -> str:
 def _linear(g: _Graph, p: Linear, x: str) -> str:
     """u_ref − K·wrap(x − x_ref): d − mask·P·⌊d/P + ½⌋ on the periodic components."""
     d = g.op("Sub", x, g.const(p.x_ref))
-    if p.period.any():
+    if p.period.any():  # only the periodic components: an infinite other one stays infinite
         period = np.where(p.period > 0, p.period, 1.0)
         turns = g.op("Floor", g.op("Add", g.op("Div", d, g.const(period)), g.const(0.5)))
-        d = g.op("Sub", d, g.op("Mul", turns, g.const(p.period)))
+        wrapped = g.op("Sub", d, g.op("Mul", turns, g.const(period)))
+        d = g.op("Where", g.const(p.period > 0, bool), wrapped, d)
     return g.op("Sub", g.const(p.u_ref), g.op("MatMul", d, g.const(p.K.T)))
 
 
 def _grid(g: _Graph, p: Grid, x: str) -> str:
     """Q interpolated over the 2^n corners of x's cell (``discretize.Grid.weights``), the first
-    argmax's input vector."""
+    argmax's input vector, all in float64 as rlcli computes it: (x − low)/h of a float32 state
+    never overflows there, floor is exact on any axis, and two actions' interpolated Q that
+    differ by less than float32 can tell apart (seen: 1.1·10⁻⁶ at Q = −35) are still told
+    apart, as rlcli tells them — so Q is stored in float64, the model's one double table."""
     n = len(p.points)
-    N = np.asarray(p.points, np.float32)
+    f64 = np.float64
+    N = np.asarray(p.points, f64)
     finite = g.op("Not", g.op("IsNaN", g.op("Sub", x, x)))  # NaN and ±inf read as 0
-    x = g.op("Where", finite, x, g.const(0.0))
+    x = g.op("Cast", g.op("Where", finite, x, g.const(0.0)), to=g.onnx.TensorProto.DOUBLE)
+    low, high, spacing = (g.const(a, f64) for a in (p.low, p.high, p.spacing))
+    one, zero = g.const(1.0, f64), g.const(0.0, f64)
     # periodic axes: s = (x − low)/h mod N, in [0, N]
-    s_p = g.op("Mod", g.op("Div", g.op("Sub", x, g.const(p.low)), g.const(p.spacing)),
-               g.const(N), fmod=1)
-    s_p = g.op("Where", g.op("Less", s_p, g.const(0.0)), g.op("Add", s_p, g.const(N)), s_p)
+    s_p = g.op("Mod", g.op("Div", g.op("Sub", x, low), spacing), g.const(N, f64), fmod=1)
+    s_p = g.op("Where", g.op("Less", s_p, zero), g.op("Add", s_p, g.const(N, f64)), s_p)
     floor_p = g.op("Floor", s_p)
-    j_p = g.op("Mod", floor_p, g.const(N), fmod=1)
-    j1_p = g.op("Mod", g.op("Add", j_p, g.const(1.0)), g.const(N), fmod=1)
+    j_p = g.op("Mod", floor_p, g.const(N, f64), fmod=1)
+    j1_p = g.op("Mod", g.op("Add", j_p, one), g.const(N, f64), fmod=1)
     f_p = g.op("Sub", s_p, floor_p)
     # the other axes: clamped into [low, high]
-    clamped = g.op("Max", g.op("Min", x, g.const(p.high)), g.const(p.low))
-    s_c = g.op("Div", g.op("Sub", clamped, g.const(p.low)), g.const(p.spacing))
-    j_c = g.op("Min", g.op("Floor", s_c), g.const(N - 2))
-    j1_c = g.op("Add", j_c, g.const(1.0))
+    clamped = g.op("Max", g.op("Min", x, high), low)
+    s_c = g.op("Div", g.op("Sub", clamped, low), spacing)
+    j_c = g.op("Min", g.op("Floor", s_c), g.const(N - 2, f64))
+    j1_c = g.op("Add", j_c, one)
     f_c = g.op("Sub", s_c, j_c)
     periodic = g.const(np.asarray(p.periodic, bool), bool)
     j = g.op("Cast", g.op("Where", periodic, j_p, j_c), to=g.onnx.TensorProto.INT64)
@@ -144,8 +155,8 @@ def _grid(g: _Graph, p: Grid, x: str) -> str:
     index = g.op("ReduceSum", g.op("Mul", corner, g.const(strides, np.int64)),
                  g.const([2], np.int64), keepdims=0)  # (b, 2^n)
     weight = g.op("ReduceProd", g.op("Where", g.const(bits.astype(bool), bool), f_,
-                                     g.op("Sub", g.const(1.0), f_)), axes=[2], keepdims=0)
-    q_corners = g.op("Gather", g.const(p.q), index, axis=0)  # (b, 2^n, k)
+                                     g.op("Sub", one, f_)), axes=[2], keepdims=0)
+    q_corners = g.op("Gather", g.const(p.q, f64), index, axis=0)  # (b, 2^n, k)
     q = g.op("ReduceSum", g.op("Mul", q_corners, g.op("Unsqueeze", weight,
                                                        g.const([2], np.int64))),
              axis1, keepdims=0)
@@ -178,9 +189,11 @@ def _network(g: _Graph, p: NetworkPolicy, x: str) -> str:
 def _output(g: _Graph, plan: Plan, u: str) -> tuple[str, int]:
     """The system's input: the nearest action's index (first of equals), or u clipped into
     the box (an open bound is ±inf, which clips nothing)."""
-    if plan.actions is not None:
+    if plan.actions is not None:  # the gaps in float64, as rlcli's (two actions' may tie in
+        u = g.op("Cast", u, to=g.onnx.TensorProto.DOUBLE)  # float32 where rlcli's do not)
         gaps = g.op("ReduceSumSquare", g.op("Sub", g.op("Unsqueeze", u, g.const([1], np.int64)),
-                                            g.const(plan.actions)), axes=[2], keepdims=0)
+                                            g.const(plan.actions, np.float64)), axes=[2],
+                    keepdims=0)
         return (g.op("ArgMin", gaps, axis=1, keepdims=0, select_last_index=0),
                 g.onnx.TensorProto.INT64)
     if plan.low is not None and plan.high is not None:
