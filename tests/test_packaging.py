@@ -73,3 +73,21 @@ def test_examples_work_from_the_installed_wheel(wheel: Path, tmp_path: Path) -> 
     # An example that reads arrays beside it runs from the installed package, and the listing
     # holds the YAML specs only.
     assert out[-1] == "3 ['tabular_files_P.npz', 'tabular_files_R.csv']"
+
+
+def test_the_version_is_written_once_and_released_with_its_notes() -> None:
+    """rlcli/__init__.py holds the version; the package's metadata, the changelog's latest
+    release and CITATION.cff say the same."""
+    import importlib.metadata
+    import re
+
+    import rlcli
+
+    root = Path(__file__).resolve().parents[1]
+    assert importlib.metadata.version("rlcli") == rlcli.__version__
+    releases = re.findall(r"^## \[(\d+\.\d+\.\d+)\]", (root / "CHANGELOG.md").read_text(
+        encoding="utf-8"), re.M)
+    assert releases and releases[0] == rlcli.__version__
+    assert f"version: {rlcli.__version__}\n" in (root / "CITATION.cff").read_text(
+        encoding="utf-8")
+    assert "MIT License" in (root / "LICENSE").read_text(encoding="utf-8")
