@@ -13,16 +13,14 @@ import numpy as np
 
 from ..errors import Issue, SpecError
 from ..networks import NetworkPolicy
-from .plan import Grid, Linear, Plan, Table, header_lines
-
-FLOAT32_MAX = float(np.finfo(np.float32).max)
+from .plan import Grid, Linear, Plan, Table, beyond_float32, header_lines
 
 
 def _f(v: float) -> str:
     """A float32 literal that reads back as the same float32 (±INFINITY: math.h's)."""
     if np.isinf(v):
         return "INFINITY" if v > 0 else "-INFINITY"
-    if not abs(v) <= FLOAT32_MAX:  # NaN is refused before (plan._check_numbers)
+    if np.isnan(v) or beyond_float32(v):  # NaN is refused before (plan._check_numbers)
         raise SpecError([Issue((), f"a number of the policy ({v:.3g}) is beyond float32's "
                                    "range: the C header cannot hold it")])
     text = f"{np.float32(v).item():.9g}"

@@ -17,9 +17,8 @@ import numpy as np
 
 from ..errors import Issue, SpecError
 from ..networks import NetworkPolicy
-from .plan import Grid, Linear, Plan, Table, safe
+from .plan import Grid, Linear, Plan, Table, beyond_float32, safe
 
-FLOAT32_MAX = float(np.finfo(np.float32).max)
 OPSET = 17
 IR_VERSION = 8
 INSTALL = 'python -m pip install "rlcli[export]"'
@@ -50,7 +49,7 @@ class _Graph:
 
     def const(self, value: Any, dtype: Any = np.float32, hint: str = "c") -> str:
         array = np.asarray(value)
-        if dtype is np.float32 and np.any(np.isfinite(array) & (np.abs(array) > FLOAT32_MAX)):
+        if dtype is np.float32 and beyond_float32(array):
             raise SpecError([Issue((), "a number of the policy is beyond float32's range: the "
                                        "ONNX model cannot hold it")])
         name = self._name(hint)

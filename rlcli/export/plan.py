@@ -89,6 +89,16 @@ class Plan:
     state_high: np.ndarray | None = None
 
 
+FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+
+def beyond_float32(values: Any) -> bool:
+    """Whether a finite number among ``values`` is too large for float32 (±inf is not: an
+    open bound stays open), which the float32 formats cannot hold."""
+    array = np.asarray(values, float)
+    return bool(np.any(np.isfinite(array) & (np.abs(array) > FLOAT32_MAX)))
+
+
 def _refuse(message: str) -> SpecError:
     return SpecError([Issue((), message)])
 

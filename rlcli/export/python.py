@@ -83,23 +83,19 @@ _HEADS = {
     "tanh": "return (NET_HIGH + NET_LOW) / 2 + (NET_HIGH - NET_LOW) / 2 * np.tanh(z)",
 }
 
+# The system's input: {raw} is _raw's, or clipped into the box.
+_INPUT = '''
+
+def {name}(state):
+    """The input ({inputs}) for a state ({states}); or inputs (b, m) for states (b, n)."""
+    x = np.asarray(state, float)
+    u = {raw}
+    return u[0] if x.ndim == 1 else u
+'''
+_RAW = "_raw(np.atleast_2d(x).copy())"
 _OUTPUT = {
-    "box": '''
-
-def {name}(state):
-    """The input ({inputs}) for a state ({states}); or inputs (b, m) for states (b, n)."""
-    x = np.asarray(state, float)
-    u = np.clip(_raw(np.atleast_2d(x).copy()), INPUT_LOW, INPUT_HIGH)
-    return u[0] if x.ndim == 1 else u
-''',
-    "free": '''
-
-def {name}(state):
-    """The input ({inputs}) for a state ({states}); or inputs (b, m) for states (b, n)."""
-    x = np.asarray(state, float)
-    u = _raw(np.atleast_2d(x).copy())
-    return u[0] if x.ndim == 1 else u
-''',
+    "box": _INPUT.replace("{raw}", f"np.clip({_RAW}, INPUT_LOW, INPUT_HIGH)"),
+    "free": _INPUT.replace("{raw}", _RAW),
     "actions": '''
 
 def {name}(state):
